@@ -1,0 +1,55 @@
+"""Locating and loading the ihs/disk pair-style plugin, with errors that say what went wrong.
+
+LAMMPS' own `plugin load` only prints a line when the file cannot be opened and carries on, so
+the failure would surface later as "Unrecognized pair style". Here it is caught at load time.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+from pathlib import Path
+
+PROJECT_ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_PLUGIN = PROJECT_ROOT / "build" / "plugin" / "ihsdiskplugin.so"
+PAIR_STYLE = "ihs/disk"
+
+
+class PluginError(RuntimeError):
+    """The plugin file is missing or LAMMPS could not load it."""
+
+
+def plugin_path() -> Path:
+    """Path of the built plugin: $IHS_PLUGIN if set, else build/plugin/ihsdiskplugin.so."""
+    path = Path(os.environ.get("IHS_PLUGIN", DEFAULT_PLUGIN))
+    if not path.is_file():
+        raise PluginError(
+            f"plugin file {path} not found: build it with 'bash scripts/bootstrap.sh' "
+            "(or set IHS_PLUGIN to the path of ihsdiskplugin.so)"
+        )
+    return path
+
+
+def _check_loadable(path: Path) -> None:
+    """Open the file as LAMMPS will (liblammps is loaded by then) and look for the entry point.
+
+    Done here because a failed `plugin load` only prints a line, and because a plugin already
+    registered in this process by another LAMMPS instance would hide the failure."""
+    try:
+        lib = ctypes.CDLL(str(path), mode=ctypes.RTLD_GLOBAL)
+    except OSError as exc:
+        raise PluginError(f"plugin {path} failed to load: {exc}") from None
+    if not hasattr(lib, "lammpsplugin_init"):
+        raise PluginError(f"plugin {path} failed to load: it has no lammpsplugin_init (not a LAMMPS plugin)")
+
+
+def load_plugin(lmp, path: Path | None = None) -> Path:
+    """`plugin load` into a LAMMPS instance and check that pair style ihs/disk now exists."""
+    path = Path(path) if path is not None else plugin_path()
+    if not path.is_file():
+        raise PluginError(f"plugin file {path} not found: build it with 'bash scripts/bootstrap.sh'")
+    _check_loadable(path)
+    lmp.command(f"plugin load {path}")
+    if not lmp.has_style("pair", PAIR_STYLE):
+        raise PluginError(f"plugin {path} loaded but registers no pair style '{PAIR_STYLE}'")
+    return path

@@ -1,0 +1,48 @@
+// Plugin entry point: registers pair_style ihs/disk with LAMMPS ("plugin load ihsdiskplugin.so").
+//
+// The wheel ships no lammpsplugin.h, so the documented plugin ABI ("Writing plugins" in the
+// LAMMPS manual) is declared here.
+
+#include "lammps.h"
+#include "pair_ihs_disk.h"
+
+using namespace LAMMPS_NS;
+
+extern "C" {
+typedef void *(lammpsplugin_factory1) (void *);
+typedef void *(lammpsplugin_factory2) (void *, int, char **);
+typedef struct {
+  const char *version;
+  const char *style;
+  const char *name;
+  const char *info;
+  const char *author;
+  union {
+    lammpsplugin_factory1 *v1;
+    lammpsplugin_factory2 *v2;
+  } creator;
+  void *handle;
+} lammpsplugin_t;
+typedef void (*lammpsplugin_regfunc)(lammpsplugin_t *, void *);
+void lammpsplugin_init(void *lmp, void *handle, void *regfunc);
+}
+
+static Pair *ihs_disk_creator(LAMMPS *lmp)
+{
+  return new PairIHSDisk(lmp);
+}
+
+extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
+{
+  lammpsplugin_t plugin;
+  auto register_plugin = (lammpsplugin_regfunc) regfunc;
+  // the host's own version string: this plugin is built against the wheel it is loaded into
+  plugin.version = static_cast<LAMMPS *>(lmp)->version;
+  plugin.style = "pair";
+  plugin.name = "ihs/disk";
+  plugin.info = "ihs/disk: linear spring-dashpot smooth inelastic disks with exact restitution v1.0";
+  plugin.author = "ihs-vortex project";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &ihs_disk_creator;
+  plugin.handle = handle;
+  (*register_plugin)(&plugin, lmp);
+}

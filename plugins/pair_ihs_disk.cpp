@@ -1,0 +1,543 @@
+// pair_style ihs/disk: linear spring-dashpot smooth inelastic disks. See pair_ihs_disk.h and
+// contact_kernels.h for the physics; plugins/README.md for the commands.
+
+#include "pair_ihs_disk.h"
+
+#include "contact_kernels.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+using namespace LAMMPS_NS;
+
+/* ---------------------------------------------------------------------- */
+
+PairIHSDisk::PairIHSDisk(LAMMPS *lmp) :
+    Pair(lmp), restitution(nullptr), contact_time(nullptr), stiffness(nullptr), diameter(nullptr),
+    mode(nullptr), k_pair(nullptr), c_pair(nullptr), k_per_mass(nullptr), c_per_mass(nullptr),
+    c_per_sqrtmk(nullptr), diameter_sq(nullptr), cached_dt(nullptr), discrete_mean(nullptr),
+    discrete_sd(nullptr)
+{
+  single_enable = 0;
+  restartinfo = 1;
+  writedata = 0;
+  nextra = NEXTRA;
+  pvector = new double[nextra];
+  for (int n = 0; n < nextra; n++) pvector[n] = 0.0;
+  // 1%: the mean restitution error of velocity Verlet is O(dt) and grows with the damping
+  // (measured: 0.02% at alpha 0.85 and 20 steps per contact, 20% at alpha 0.1), so the guard is
+  // put on the restitution the discrete collision really gives, not on a step count.
+  restitution_tolerance = 0.01;
+  calibrate = 0;
+  max_overlap = 0.5;
+  last_counted_step = -1;
+  warned_overlap = 0;
+}
+
+PairIHSDisk::~PairIHSDisk()
+{
+  delete[] pvector;
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    memory->destroy(restitution);
+    memory->destroy(contact_time);
+    memory->destroy(stiffness);
+    memory->destroy(diameter);
+    memory->destroy(mode);
+    memory->destroy(k_pair);
+    memory->destroy(c_pair);
+    memory->destroy(k_per_mass);
+    memory->destroy(c_per_mass);
+    memory->destroy(c_per_sqrtmk);
+    memory->destroy(diameter_sq);
+    memory->destroy(cached_dt);
+    memory->destroy(discrete_mean);
+    memory->destroy(discrete_sd);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairIHSDisk::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  // Collisions and dissipation are tallied once per time step: a set-up force evaluation at a
+  // step already integrated (run after run, run 0) must not count contacts again.
+  const int count = update->ntimestep > last_counted_step ? 1 : 0;
+  if (count) last_counted_step = update->ntimestep;
+  const int rmass = atom->rmass ? 1 : 0;
+
+  if (force->newton_pair) {
+    if (rmass) count ? eval<1, 1, 1>(eflag, vflag) : eval<1, 1, 0>(eflag, vflag);
+    else count ? eval<1, 0, 1>(eflag, vflag) : eval<1, 0, 0>(eflag, vflag);
+  } else {
+    if (rmass) count ? eval<0, 1, 1>(eflag, vflag) : eval<0, 1, 0>(eflag, vflag);
+    else count ? eval<0, 0, 1>(eflag, vflag) : eval<0, 0, 0>(eflag, vflag);
+  }
+
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+template <int NEWTON_PAIR, int RMASS, int COUNT> void PairIHSDisk::eval(int eflag, int /*vflag*/)
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  const int *type = atom->type;
+  const double *rmass = atom->rmass;
+  const int nlocal = atom->nlocal;
+  const double dt = update->dt;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  double collisions = 0.0, dissipated = 0.0, contacts = 0.0;
+  double evdwl = 0.0;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int itype = type[i];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double vxi = v[i][0], vyi = v[i][1], vzi = v[i][2];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0;
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const int jtype = type[j];
+      const double delx = xi - x[j][0];
+      const double dely = yi - x[j][1];
+      const double delz = zi - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const double dsq = diameter_sq[itype][jtype];
+      if (rsq >= dsq) continue;
+
+      const double r = std::sqrt(rsq);
+      const double rinv = 1.0 / r;
+      const double overlap = diameter[itype][jtype] - r;
+      if (overlap > max_overlap * diameter[itype][jtype])
+        error->one(FLERR,
+                   "Pair ihs/disk: atoms {} and {} overlap by {:.3g} diameters (max_overlap {}): "
+                   "the disks interpenetrate, so the contact is far from a hard-disk collision; "
+                   "use a stiffer contact (smaller contact_time or larger stiffness) or check "
+                   "the initial positions",
+                   atom->tag[i], atom->tag[j], overlap / diameter[itype][jtype], max_overlap);
+
+      const double vrx = vxi - v[j][0];
+      const double vry = vyi - v[j][1];
+      const double vrz = vzi - v[j][2];
+      const double vn = (delx * vrx + dely * vry + delz * vrz) * rinv;    // < 0 approaching
+
+      double k, c;
+      if (RMASS) {
+        const double meff = IHSDisk::effective_mass(rmass[i], rmass[j]);
+        if (mode[itype][jtype] == BY_CONTACT_TIME) {
+          k = meff * k_per_mass[itype][jtype];
+          c = meff * c_per_mass[itype][jtype];
+        } else {
+          k = stiffness[itype][jtype];
+          c = c_per_sqrtmk[itype][jtype] * std::sqrt(meff * k);
+        }
+      } else {
+        k = k_pair[itype][jtype];
+        c = c_pair[itype][jtype];
+      }
+
+      const double fpair = (k * overlap - c * vn) * rinv;
+      fxi += delx * fpair;
+      fyi += dely * fpair;
+      fzi += delz * fpair;
+      const int own_j = NEWTON_PAIR || j < nlocal;
+      if (own_j) {
+        f[j][0] -= delx * fpair;
+        f[j][1] -= dely * fpair;
+        f[j][2] -= delz * fpair;
+      }
+      // a pair shared with another rank (newton off) is seen there too: count half here
+      const double weight = own_j ? 1.0 : 0.5;
+      contacts += weight;
+
+      if (COUNT) {
+        // Velocity Verlet moved the atoms by dt * v(t - dt/2), and v holds that half-step
+        // velocity now, so the separation one step ago is exactly del - dt * vrel: a contact
+        // onset is a pair apart then and overlapping now. No history needed.
+        const double px = delx - dt * vrx, py = dely - dt * vry, pz = delz - dt * vrz;
+        if (px * px + py * py + pz * pz >= dsq) collisions += weight;
+        // dashpot power c vn^2 over the step (midpoint rule: vn is the half-step value)
+        dissipated += weight * c * vn * vn * dt;
+      }
+
+      if (eflag) evdwl = 0.5 * k * overlap * overlap;
+      if (evflag) ev_tally(i, j, nlocal, NEWTON_PAIR, evdwl, 0.0, fpair, delx, dely, delz);
+    }
+    f[i][0] += fxi;
+    f[i][1] += fyi;
+    f[i][2] += fzi;
+  }
+
+  if (COUNT) {
+    pvector[COLLISIONS] += collisions;
+    pvector[DISSIPATED] += dissipated;
+  }
+  pvector[CONTACTS] = contacts;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairIHSDisk::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes + 1;
+  memory->create(setflag, n, n, "pair:setflag");
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) setflag[i][j] = 0;
+  memory->create(cutsq, n, n, "pair:cutsq");
+  memory->create(restitution, n, n, "pair:restitution");
+  memory->create(contact_time, n, n, "pair:contact_time");
+  memory->create(stiffness, n, n, "pair:stiffness");
+  memory->create(diameter, n, n, "pair:diameter");
+  memory->create(mode, n, n, "pair:mode");
+  memory->create(k_pair, n, n, "pair:k_pair");
+  memory->create(c_pair, n, n, "pair:c_pair");
+  memory->create(k_per_mass, n, n, "pair:k_per_mass");
+  memory->create(c_per_mass, n, n, "pair:c_per_mass");
+  memory->create(c_per_sqrtmk, n, n, "pair:c_per_sqrtmk");
+  memory->create(diameter_sq, n, n, "pair:diameter_sq");
+  memory->create(cached_dt, n, n, "pair:cached_dt");
+  memory->create(discrete_mean, n, n, "pair:discrete_mean");
+  memory->create(discrete_sd, n, n, "pair:discrete_sd");
+}
+
+/* ----------------------------------------------------------------------
+   pair_style ihs/disk [restitution_tolerance F] [calibrate yes|no] [max_overlap F]
+------------------------------------------------------------------------- */
+
+void PairIHSDisk::settings(int narg, char **arg)
+{
+  int iarg = 0;
+  while (iarg < narg) {
+    const std::string key = arg[iarg];
+    if (iarg + 1 >= narg) error->all(FLERR, "Pair style ihs/disk: keyword {} needs a value", key);
+    if (key == "calibrate") {
+      calibrate = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
+      continue;
+    }
+    const double value = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+    if (key == "restitution_tolerance") {
+      if (!(value > 0.0))
+        error->all(FLERR,
+                   "Pair style ihs/disk: restitution_tolerance = {} is out of range: it is a "
+                   "relative error > 0 (default 0.01)",
+                   value);
+      restitution_tolerance = value;
+    } else if (key == "max_overlap") {
+      if (!(value > 0.0 && value < 1.0))
+        error->all(FLERR,
+                   "Pair style ihs/disk: max_overlap = {} is out of range: it is a fraction of "
+                   "the diameter in (0, 1)",
+                   value);
+      max_overlap = value;
+    } else {
+      error->all(FLERR,
+                 "Pair style ihs/disk: unknown keyword {} (allowed: restitution_tolerance, "
+                 "calibrate, max_overlap)",
+                 key);
+    }
+    iarg += 2;
+  }
+  if (allocated)
+    for (int i = 1; i <= atom->ntypes; i++)
+      for (int j = 1; j <= atom->ntypes; j++) cached_dt[i][j] = -1.0;
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff I J restitution A {contact_time T | stiffness K} diameter D
+------------------------------------------------------------------------- */
+
+void PairIHSDisk::coeff(int narg, char **arg)
+{
+  const char *usage = "pair_coeff I J restitution ALPHA {contact_time TC | stiffness KN} diameter D";
+  if (narg < 2) error->all(FLERR, "Pair ihs/disk: expected '{}'", usage);
+  if (!allocated) allocate();
+
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+
+  double alpha = -1.0, tc = -1.0, kn = -1.0, sigma = -1.0;
+  int have_alpha = 0, have_tc = 0, have_kn = 0, have_sigma = 0;
+  for (int iarg = 2; iarg < narg; iarg += 2) {
+    const std::string key = arg[iarg];
+    if (iarg + 1 >= narg) error->all(FLERR, "Pair ihs/disk: keyword {} needs a value; expected '{}'", key, usage);
+    const double value = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+    if (key == "restitution") {
+      alpha = value;
+      have_alpha = 1;
+    } else if (key == "contact_time") {
+      tc = value;
+      have_tc = 1;
+    } else if (key == "stiffness") {
+      kn = value;
+      have_kn = 1;
+    } else if (key == "diameter") {
+      sigma = value;
+      have_sigma = 1;
+    } else {
+      error->all(FLERR, "Pair ihs/disk: unknown keyword {}; expected '{}'", key, usage);
+    }
+  }
+  if (!have_alpha) error->all(FLERR, "Pair ihs/disk: restitution is missing; expected '{}'", usage);
+  if (have_tc == have_kn)
+    error->all(FLERR, "Pair ihs/disk: give exactly one of contact_time and stiffness; expected '{}'", usage);
+  if (!have_sigma) error->all(FLERR, "Pair ihs/disk: diameter is missing; expected '{}'", usage);
+  if (!(alpha > 0.0 && alpha <= 1.0))
+    error->all(FLERR, "Pair ihs/disk: restitution = {} is out of range: it must be in (0, 1]", alpha);
+  if (have_tc && !(tc > 0.0))
+    error->all(FLERR, "Pair ihs/disk: contact_time = {} is out of range: it must be > 0", tc);
+  if (have_kn && !(kn > 0.0))
+    error->all(FLERR, "Pair ihs/disk: stiffness = {} is out of range: it must be > 0", kn);
+  if (!(sigma > 0.0))
+    error->all(FLERR, "Pair ihs/disk: diameter = {} is out of range: it must be > 0", sigma);
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++) {
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      restitution[i][j] = alpha;
+      contact_time[i][j] = have_tc ? tc : 0.0;
+      stiffness[i][j] = have_kn ? kn : 0.0;
+      mode[i][j] = have_tc ? BY_CONTACT_TIME : BY_STIFFNESS;
+      diameter[i][j] = sigma;
+      cached_dt[i][j] = -1.0;
+      setflag[i][j] = 1;
+      count++;
+    }
+  }
+  if (count == 0) error->all(FLERR, "Pair ihs/disk: pair_coeff {} {} sets no type pair", arg[0], arg[1]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairIHSDisk::init_style()
+{
+  if (!atom->rmass_flag && !atom->mass)
+    error->all(FLERR, "Pair ihs/disk needs masses: set them with the mass command");
+  if (!comm->ghost_velocity)
+    error->all(FLERR, "Pair ihs/disk needs ghost velocities for the dashpot: use 'comm_modify vel yes'");
+  neighbor->add_request(this);
+  // the current step's contacts were counted when it was integrated (or it is the first step)
+  last_counted_step = update->ntimestep;
+}
+
+/* ----------------------------------------------------------------------
+   derived coefficients, time-step checks and the log report for one type pair
+------------------------------------------------------------------------- */
+
+double PairIHSDisk::init_one(int i, int j)
+{
+  if (setflag[i][j] == 0)
+    error->all(FLERR,
+               "Pair ihs/disk: no pair_coeff for atom types {} {}: restitution and contact time "
+               "of unlike types are not mixed, set them explicitly",
+               i, j);
+
+  const double alpha = restitution[i][j];
+  const double dt = update->dt;
+  diameter_sq[i][j] = diameter[i][j] * diameter[i][j];
+
+  // per-type masses fix each pair's k and c; with per-atom masses the contact-time form is
+  // mass independent per unit mass, and the stiffness form is checked on the lightest pair
+  double meff;
+  if (atom->rmass_flag) {
+    double mlocal = 1.0e300, mmin;
+    for (int n = 0; n < atom->nlocal; n++) mlocal = MIN(mlocal, atom->rmass[n]);
+    MPI_Allreduce(&mlocal, &mmin, 1, MPI_DOUBLE, MPI_MIN, world);
+    meff = (mmin < 1.0e300) ? 0.5 * mmin : 0.5;
+  } else {
+    meff = IHSDisk::effective_mass(atom->mass[i], atom->mass[j]);
+  }
+
+  double tc, K, C;    // contact time, spring and dashpot per unit effective mass
+  if (mode[i][j] == BY_CONTACT_TIME) {
+    tc = contact_time[i][j];
+    K = IHSDisk::stiffness_per_mass(alpha, tc);
+    C = IHSDisk::damping_per_mass(alpha, tc);
+  } else {
+    tc = IHSDisk::contact_time_from_stiffness(alpha, stiffness[i][j], meff);
+    K = stiffness[i][j] / meff;
+    C = IHSDisk::damping_from_stiffness(alpha, stiffness[i][j], meff) / meff;
+    c_per_sqrtmk[i][j] = -2.0 * std::log(alpha) / std::sqrt(IHSDisk::log_term(alpha));
+  }
+  const double steps = tc / dt;
+  const double omega_dt = std::sqrt(K) * dt;
+  if (omega_dt >= 2.0)
+    error->all(FLERR,
+               "Pair ihs/disk: timestep {} is above the stability limit of the spring for types "
+               "{} {}: sqrt(k/m_eff)*timestep = {:.3g} must be < 2 (timestep < {:.4g}, i.e. more "
+               "than {:.3g} steps per contact)",
+               dt, i, j, omega_dt, 2.0 / std::sqrt(K), 0.5 * std::sqrt(K) * tc);
+
+  const int fresh = cached_dt[i][j] != dt;
+  if (fresh) {
+    if (calibrate) {
+      if (atom->rmass_flag && mode[i][j] == BY_STIFFNESS)
+        error->all(FLERR,
+                   "Pair ihs/disk: calibrate yes needs contact_time (or per-type masses) for "
+                   "types {} {}: with per-atom masses and a fixed stiffness the calibration "
+                   "would differ per pair",
+                   i, j);
+      C = IHSDisk::calibrated_damping(alpha, K, C, dt);
+      if (C < 0.0)
+        error->all(FLERR,
+                   "Pair ihs/disk: calibrate yes found no damping that gives restitution {} for "
+                   "types {} {} at {:.3g} steps per contact; use more steps per contact",
+                   alpha, i, j, steps);
+    }
+    const IHSDisk::RestitutionStats stats = IHSDisk::discrete_restitution_stats(K, C, dt);
+    discrete_mean[i][j] = stats.mean;
+    discrete_sd[i][j] = stats.sd;
+    cached_dt[i][j] = dt;
+    if (mode[i][j] == BY_CONTACT_TIME) {
+      k_per_mass[i][j] = K;
+      c_per_mass[i][j] = C;
+    } else {
+      c_per_sqrtmk[i][j] = C * meff / std::sqrt(meff * stiffness[i][j]);
+    }
+    k_pair[i][j] = K * meff;
+    c_pair[i][j] = C * meff;
+
+    const double error_rel = std::fabs(stats.mean - alpha) / alpha;
+    if (error_rel > restitution_tolerance) {
+      // the error is not monotone in the step count at few steps: search for a safe one
+      double needed = steps;
+      while (needed < 1.0e5) {
+        needed *= 1.25;
+        const double e = IHSDisk::discrete_restitution_stats(K, C, tc / needed).mean;
+        if (std::fabs(e - alpha) / alpha <= 0.5 * restitution_tolerance) break;
+      }
+      error->all(FLERR,
+                 "Pair ihs/disk: timestep {} ({:.3g} steps per contact, contact_time {:.6g}) gives "
+                 "a mean restitution {:.6g} for types {} {} instead of restitution {}: relative "
+                 "error {:.3g} > restitution_tolerance {}. Use {:.0f} or more steps per contact "
+                 "(timestep <= {:.4g}), or 'pair_style ihs/disk calibrate yes'",
+                 dt, steps, tc, stats.mean, i, j, alpha, error_rel, restitution_tolerance,
+                 std::ceil(needed), tc / std::ceil(needed));
+    }
+    if (comm->me == 0)
+      utils::logmesg(lmp,
+                     "ihs/disk types {} {}: restitution {} contact_time {:.6g} stiffness {:.6g} "
+                     "damping {:.6g} (m_eff {:.6g}{}) diameter {} steps_per_contact {:.4g} "
+                     "calibrate {} discrete restitution {:.6g} +- {:.2g} (over onset phases)\n",
+                     i, j, alpha, tc, k_pair[i][j], c_pair[i][j], meff,
+                     atom->rmass_flag ? ", lightest pair" : "", diameter[i][j], steps,
+                     calibrate ? "yes" : "no", stats.mean, stats.sd);
+  }
+
+  // symmetric copies
+  restitution[j][i] = alpha;
+  contact_time[j][i] = contact_time[i][j];
+  stiffness[j][i] = stiffness[i][j];
+  diameter[j][i] = diameter[i][j];
+  mode[j][i] = mode[i][j];
+  diameter_sq[j][i] = diameter_sq[i][j];
+  k_pair[j][i] = k_pair[i][j];
+  c_pair[j][i] = c_pair[i][j];
+  k_per_mass[j][i] = k_per_mass[i][j];
+  c_per_mass[j][i] = c_per_mass[i][j];
+  c_per_sqrtmk[j][i] = c_per_sqrtmk[i][j];
+  cached_dt[j][i] = cached_dt[i][j];
+  discrete_mean[j][i] = discrete_mean[i][j];
+  discrete_sd[j][i] = discrete_sd[i][j];
+  return diameter[i][j];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairIHSDisk::write_restart(FILE *fp)
+{
+  write_restart_settings(fp);
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      if (setflag[i][j]) {
+        fwrite(&mode[i][j], sizeof(int), 1, fp);
+        fwrite(&restitution[i][j], sizeof(double), 1, fp);
+        fwrite(&contact_time[i][j], sizeof(double), 1, fp);
+        fwrite(&stiffness[i][j], sizeof(double), 1, fp);
+        fwrite(&diameter[i][j], sizeof(double), 1, fp);
+      }
+    }
+}
+
+void PairIHSDisk::read_restart(FILE *fp)
+{
+  read_restart_settings(fp);
+  allocate();
+  const int me = comm->me;
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      if (setflag[i][j]) {
+        if (me == 0) {
+          utils::sfread(FLERR, &mode[i][j], sizeof(int), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &restitution[i][j], sizeof(double), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &contact_time[i][j], sizeof(double), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &stiffness[i][j], sizeof(double), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &diameter[i][j], sizeof(double), 1, fp, nullptr, error);
+        }
+        MPI_Bcast(&mode[i][j], 1, MPI_INT, 0, world);
+        MPI_Bcast(&restitution[i][j], 1, MPI_DOUBLE, 0, world);
+        MPI_Bcast(&contact_time[i][j], 1, MPI_DOUBLE, 0, world);
+        MPI_Bcast(&stiffness[i][j], 1, MPI_DOUBLE, 0, world);
+        MPI_Bcast(&diameter[i][j], 1, MPI_DOUBLE, 0, world);
+        cached_dt[i][j] = -1.0;
+      }
+    }
+}
+
+void PairIHSDisk::write_restart_settings(FILE *fp)
+{
+  fwrite(&restitution_tolerance, sizeof(double), 1, fp);
+  fwrite(&calibrate, sizeof(int), 1, fp);
+  fwrite(&max_overlap, sizeof(double), 1, fp);
+}
+
+void PairIHSDisk::read_restart_settings(FILE *fp)
+{
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &restitution_tolerance, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &calibrate, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &max_overlap, sizeof(double), 1, fp, nullptr, error);
+  }
+  MPI_Bcast(&restitution_tolerance, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&calibrate, 1, MPI_INT, 0, world);
+  MPI_Bcast(&max_overlap, 1, MPI_DOUBLE, 0, world);
+}
+
+void *PairIHSDisk::extract(const char *name, int &dim)
+{
+  dim = 2;
+  if (strcmp(name, "diameter") == 0) return (void *) diameter;
+  if (strcmp(name, "restitution") == 0) return (void *) restitution;
+  if (strcmp(name, "discrete_restitution") == 0) return (void *) discrete_mean;
+  if (strcmp(name, "discrete_restitution_sd") == 0) return (void *) discrete_sd;
+  dim = 0;
+  return nullptr;
+}

@@ -1,0 +1,53 @@
+// pair_style ihs/disk: smooth inelastic disks (or spheres) as a linear spring-dashpot on the overlap.
+// Normal force only: no tangential force, no rotation, no contact history.
+
+#ifndef LMP_PAIR_IHS_DISK_H
+#define LMP_PAIR_IHS_DISK_H
+
+#include "pair.h"
+
+namespace LAMMPS_NS {
+
+class PairIHSDisk : public Pair {
+ public:
+  PairIHSDisk(class LAMMPS *);
+  ~PairIHSDisk() override;
+
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  void *extract(const char *, int &) override;
+
+  // Index of each extra value in pvector (c_ID[1..3] of compute pair).
+  enum { COLLISIONS = 0, DISSIPATED = 1, CONTACTS = 2, NEXTRA = 3 };
+  enum { BY_CONTACT_TIME = 0, BY_STIFFNESS = 1 };
+
+ protected:
+  // per type pair, as given
+  double **restitution, **contact_time, **stiffness, **diameter;
+  int **mode;
+  // per type pair, derived in init_one (per-type masses) or per contact (per-atom masses)
+  double **k_pair, **c_pair, **k_per_mass, **c_per_mass, **c_per_sqrtmk, **diameter_sq;
+
+  double **cached_dt;              // time step the derived coefficients were made for
+  double **discrete_mean, **discrete_sd;    // restitution of the discrete collision at that dt
+
+  double restitution_tolerance;    // error when the discrete mean restitution is further off
+  int calibrate;                   // tune the dashpot so the discrete collision gives alpha
+  double max_overlap;              // error when delta / diameter exceeds this
+  bigint last_counted_step;        // collisions and dissipation are counted once per time step
+  int warned_overlap;
+
+  void allocate();
+  template <int NEWTON_PAIR, int RMASS, int COUNT> void eval(int, int);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Idempotent set-up: project virtualenv with pinned packages, then the pair-style plugin.
+# Sourced by scripts/main.sh and scripts/test.sh; safe to run again (it skips what is done).
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENV="${IHS_VENV:-$ROOT/.venv}"
+LOCK="$ROOT/requirements.lock"
+STAMP="$VENV/.requirements.sha256"
+UV_VERSION="0.13.15"
+
+log() { printf '[bootstrap] %s\n' "$*" >&2; }
+
+need() {
+  command -v "$1" >/dev/null 2>&1 || { log "error: '$1' not found; this project needs python3, gcc (g++) and cmake"; exit 2; }
+}
+need python3; need g++; need cmake
+
+if [ ! -x "$VENV/bin/python" ]; then
+  log "creating virtualenv $VENV"
+  if ! python3 -m venv "$VENV" 2>/dev/null; then
+    rm -rf "$VENV"
+    log "error: 'python3 -m venv' failed; on Debian install python3-venv (apt-get install python3-venv)"
+    exit 2
+  fi
+fi
+
+want="$(sha256sum "$LOCK" | cut -d' ' -f1)"
+have="$(cat "$STAMP" 2>/dev/null || true)"
+if [ "$want" != "$have" ]; then
+  log "installing pinned packages from requirements.lock"
+  if [ ! -x "$VENV/bin/uv" ]; then
+    "$VENV/bin/python" -m pip install -q "uv==$UV_VERSION"
+  fi
+  "$VENV/bin/uv" pip sync -q --python "$VENV/bin/python" "$LOCK"
+  "$VENV/bin/uv" pip install -q --python "$VENV/bin/python" "uv==$UV_VERSION"
+  echo "$want" > "$STAMP"
+else
+  log "packages up to date"
+fi
+
+# The plugin: CMake against the LAMMPS wheel's headers (cmake itself is incremental).
+BUILD="$ROOT/build/plugin"
+SITE="$("$VENV/bin/python" -c 'import lammps, os; print(os.path.dirname(lammps.__file__))' 2>/dev/null \
+        || "$VENV/bin/python" -c 'import importlib.util, os; print(os.path.dirname(importlib.util.find_spec("lammps").origin))')"
+if [ ! -f "$BUILD/build.ninja" ]; then
+  log "configuring plugin build in $BUILD"
+  cmake -S "$ROOT/plugins" -B "$BUILD" -G Ninja -DCMAKE_MAKE_PROGRAM="$VENV/bin/ninja" \
+        -DCMAKE_BUILD_TYPE=Release -DLAMMPS_PY_DIR="$SITE" -DVENV_DIR="$VENV" >/dev/null
+fi
+cmake --build "$BUILD" >/dev/null
+log "plugin ready: $BUILD/ihsdiskplugin.so"
+export IHS_VENV="$VENV" IHS_PLUGIN="$BUILD/ihsdiskplugin.so"

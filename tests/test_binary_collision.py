@@ -1,0 +1,165 @@
+"""Binary collisions with pair_style ihs/disk: restitution, contact time, tangential velocity.
+
+The reference for "what the discrete collision should give" is an independent Python
+re-implementation of velocity Verlet on the normal relative coordinate (the dashpot sees the
+half-step velocity, as in LAMMPS). Head-on collisions in LAMMPS must reproduce it to round-off;
+its mean over onset phases must converge to alpha as dt -> 0 at first order.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from driver.lammps_instance import new_lammps
+from pathlib import Path
+
+INPUT = Path(__file__).resolve().parent.parent / "lammps_inputs" / "in.binary_collision"
+ALPHAS = [0.1, 0.5, 0.85, 0.99, 1.0]
+TC = 0.01
+
+
+def discrete_restitution(alpha, nc, phase):
+    """Velocity Verlet of m_eff * gap'' = F, F = k*overlap - c*u_half while overlapping."""
+    log_a = math.log(alpha)
+    K = (math.pi**2 + log_a**2) / TC**2     # k / m_eff
+    C = -2.0 * log_a / TC                    # c / m_eff
+    dt = TC / nc
+    gap, u, a, touched = phase * dt, -1.0, 0.0, False
+    while True:
+        uh = u + 0.5 * dt * a
+        gap += dt * uh
+        a = -K * gap - C * uh if gap < 0.0 else 0.0
+        touched = touched or gap < 0.0
+        u = uh + 0.5 * dt * a
+        if touched and gap >= 0.0:
+            return u
+
+
+def collide(alpha, nc, phase=0.5, b=0.0, speed=1.0, mass2=1.0, newton="on", style="",
+            track_contact=False):
+    """Run one collision in LAMMPS; returns velocities before/after, tallies, contact steps."""
+    lmp = new_lammps()
+    dt = TC / nc
+    # the pair is apart at step 3 with a gap of phase*speed*dt, overlapping at step 4
+    gap = (3.0 + phase) * speed * dt
+    settings = dict(alpha=alpha, tc=TC, nc=nc, speed=speed, b=b, mass2=mass2, newton=newton,
+                    gap=f"{gap:.17g}", style=f'"{style}"')
+    for name, value in settings.items():
+        lmp.command(f"variable {name} index {value}")
+    lmp.file(str(INPUT))
+    lmp.command("run 0 post no")
+    ids = lmp.numpy.extract_atom("id")[:2].copy()
+    order = np.argsort(ids)
+    v0 = lmp.numpy.extract_atom("v")[:2, :2].copy()[order]
+    steps_total = int(math.ceil(3 + 2.0 * nc + 4))
+    contact_steps = 0
+    if track_contact:
+        for _ in range(steps_total):
+            lmp.command("run 1 pre no post no")
+            contact_steps += lmp.numpy.extract_compute("cp", 0, 1)[2] > 0
+    else:
+        lmp.command(f"run {steps_total} post no")
+    v1 = lmp.numpy.extract_atom("v")[:2, :2].copy()[order]
+    tallies = lmp.numpy.extract_compute("cp", 0, 1).copy()
+    lmp.close()
+    return dict(v0=v0, v1=v1, collisions=tallies[0], dissipated=tallies[1],
+                contact_steps=contact_steps, masses=np.array([1.0, mass2]))
+
+
+def normal_restitution(result, b=0.0):
+    n = np.array([math.sqrt(1.0 - b * b), b])   # from disk 1 to disk 2 at contact
+    vr0 = result["v0"][1] - result["v0"][0]
+    vr1 = result["v1"][1] - result["v1"][0]
+    return -(vr1 @ n) / (vr0 @ n)
+
+
+@pytest.mark.parametrize("alpha", ALPHAS)
+@pytest.mark.parametrize("nc", [10, 50])
+def test_head_on_matches_discrete_verlet(alpha, nc):
+    # Same arithmetic up to round-off: 1e-9 relative covers ~1e3 steps of 1e-16 errors with margin.
+    for phase in (0.1, 0.5, 0.9):
+        res = collide(alpha, nc, phase, style="restitution_tolerance 10")
+        assert res["collisions"] == 1.0
+        assert_allclose(normal_restitution(res), discrete_restitution(alpha, nc, phase), rtol=1e-9)
+
+
+@pytest.mark.parametrize("alpha", ALPHAS)
+def test_restitution_converges_to_alpha_first_order(alpha):
+    # Mean over evenly spread onset phases (what a gas sees). The O(dt) error halves when dt
+    # halves, so the Richardson estimate 2 e(2n) - e(n) removes it; what is left is O(dt^2) plus
+    # the phase-sampling error of 16 phases, both below 1e-3 relative at n >= 100 for alpha >= 0.1.
+    phases = (np.arange(16) + 0.5) / 16
+    means = {}
+    for nc in (100, 200):
+        e = [normal_restitution(collide(alpha, nc, p, style="restitution_tolerance 10")) for p in phases]
+        means[nc] = np.mean(e)
+    richardson = 2 * means[200] - means[100]
+    assert abs(richardson - alpha) / alpha < 1e-3
+    assert abs(means[200] - alpha) <= abs(means[100] - alpha) + 1e-6
+
+
+@pytest.mark.parametrize("alpha", [0.1, 0.5, 0.85])
+@pytest.mark.parametrize("nc", [10, 20])
+def test_calibrated_damping_gives_alpha_at_few_steps(alpha, nc):
+    # calibrate yes tunes the dashpot so the mean over the same 64 onset phases is alpha. That
+    # mean jumps where one phase's contact gains or loses a step (a jump of at most ~2 alpha/nc
+    # in one of 64 terms), so it is exact only up to 2/(64 nc) relative.
+    phases = (np.arange(64) + 0.5) / 64
+    e = [normal_restitution(collide(alpha, nc, p, style="calibrate yes")) for p in phases]
+    assert_allclose(np.mean(e), alpha, rtol=2.0 / (64 * nc))
+    uncalibrated = [normal_restitution(collide(alpha, nc, p, style="restitution_tolerance 10"))
+                    for p in phases]
+    assert abs(np.mean(e) - alpha) < abs(np.mean(uncalibrated) - alpha)
+
+
+@pytest.mark.parametrize("nc", [10, 20, 50])
+def test_contact_time(nc):
+    # The overlap is positive on round(t_c / dt) steps, +-1 for the onset and end phases.
+    res = collide(0.85, nc, phase=0.5, track_contact=True)
+    assert abs(res["contact_steps"] - nc) <= 1
+
+
+@pytest.mark.parametrize("b", [0.3, 0.7])
+def test_oblique_keeps_tangential_velocity(b):
+    res = collide(0.85, 50, phase=0.5, b=b)
+    t = np.array([-b, math.sqrt(1.0 - b * b)])     # tangent at contact
+    vr0 = res["v0"][1] - res["v0"][0]
+    vr1 = res["v1"][1] - res["v1"][0]
+    # smooth disks: the force is central, so the tangential relative velocity changes only by
+    # the rotation of the normal during the contact (the contact point moves by ~ overlap):
+    # bounded by |v_n| * max_overlap ~ speed * (speed*t_c/pi) per unit length, here < 1e-2.
+    assert abs(vr1 @ t - vr0 @ t) < 1e-2 * abs(vr0 @ t)
+    # the total momentum is untouched to round-off
+    p0 = (res["masses"][:, None] * res["v0"]).sum(axis=0)
+    p1 = (res["masses"][:, None] * res["v1"]).sum(axis=0)
+    assert_allclose(p1, p0, atol=1e-14)
+
+
+def test_unequal_masses_same_restitution():
+    # k and c scale with m_eff in the contact-time form, so the restitution does not depend on
+    # the mass ratio: the relative motion obeys the same discrete map.
+    res = collide(0.85, 50, phase=0.5, mass2=3.0)
+    assert_allclose(normal_restitution(res), discrete_restitution(0.85, 50, 0.5), rtol=1e-9)
+    p0 = (res["masses"][:, None] * res["v0"]).sum(axis=0)
+    p1 = (res["masses"][:, None] * res["v1"]).sum(axis=0)
+    assert_allclose(p1, p0, atol=1e-14)
+
+
+@pytest.mark.parametrize("alpha", [0.5, 0.85, 0.99])
+@pytest.mark.parametrize("nc", [20, 100])
+def test_dissipation_tally_equals_kinetic_energy_lost(alpha, nc):
+    # The tally integrates c v_n^2 dt with the half-step v_n (midpoint rule); onset and end of
+    # the contact are resolved to one step, so the tally is off by O(1/nc) of the loss: < 2/nc.
+    res = collide(alpha, nc, phase=0.5, style="restitution_tolerance 0.05")
+    m = res["masses"][:, None]
+    lost = 0.5 * (m * res["v0"] ** 2).sum() - 0.5 * (m * res["v1"] ** 2).sum()
+    assert abs(res["dissipated"] - lost) <= 2.0 / nc * lost
+
+
+def test_newton_off_gives_same_collision():
+    on = collide(0.85, 20, phase=0.3, newton="on")
+    off = collide(0.85, 20, phase=0.3, newton="off")
+    assert_allclose(off["v1"], on["v1"], rtol=0, atol=1e-14)
+    assert off["collisions"] == on["collisions"] == 1.0
