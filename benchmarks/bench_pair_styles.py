@@ -20,11 +20,12 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 # (label, pair style, atom style): ihs/disk runs with the lean atomic style its scenes use, and
 # with sphere like the granular styles need, to separate the pair cost from the atom-style cost
-STYLES = [("ihs", "ihs", "atomic"), ("ihs_sphere", "ihs", "sphere"), ("granular", "granular", "sphere"),
-          ("granhooke", "granhooke", "sphere")]
+STYLES = [("ihs_disk", "ihs", "atomic", "nve/disk"), ("ihs", "ihs", "atomic", "nve"),
+          ("ihs_sphere", "ihs", "sphere", "nve"), ("granular", "granular", "sphere", "nve"),
+          ("granhooke", "granhooke", "sphere", "nve")]
 
 
-def measure(style: str, atomstyle: str, cells: int, steps: int, warmup: int, comm=None) -> float:
+def measure(style: str, atomstyle: str, integrator: str, cells: int, steps: int, warmup: int, comm=None) -> float:
     """Wall microseconds per atom-step of `run steps` after a warm-up, on the given communicator."""
     from mpi4py import MPI
     from analysis.theory import collision_frequency
@@ -33,7 +34,7 @@ def measure(style: str, atomstyle: str, cells: int, steps: int, warmup: int, com
     lmp = new_lammps(comm=comm, plugin=style == "ihs")
     tc = 0.01 / collision_frequency(0.4, 1.0)
     for name, value in dict(pairstyle=style, n=cells, phi=0.4, seed=7, alpha=0.85, tc=tc, nc=50,
-                            newton="on", skin=0.3, atomstyle=atomstyle).items():
+                            newton="on", skin=0.3, atomstyle=atomstyle, integrator=integrator).items():
         lmp.command(f"variable {name} index {value}")
     lmp.file(str(ROOT / "lammps_inputs" / "in.pair_comparison"))
     lmp.command(f"thermo {steps}")
@@ -51,8 +52,8 @@ def measure(style: str, atomstyle: str, cells: int, steps: int, warmup: int, com
 def worker(args) -> None:
     from mpi4py import MPI
     comm = MPI.COMM_WORLD
-    result = {label: measure(style, atomstyle, args.cells, args.steps, args.warmup, comm)
-              for label, style, atomstyle in STYLES}
+    result = {label: measure(style, atomstyle, integrator, args.cells, args.steps, args.warmup, comm)
+              for label, style, atomstyle, integrator in STYLES}
     if comm.rank == 0:
         print(json.dumps(result))
 
@@ -80,12 +81,15 @@ def main() -> None:
             rows.append((cells * cells, ranks, result))
             print(f"  measured N={cells * cells} ranks={ranks}", file=sys.stderr)
 
-    print("µs per atom-step (fix nve, dt = t_c/50, kappa = 0.01); ratios are to ihs/disk + atomic")
-    print("| N | ranks | ihs/disk (atomic) | ihs/disk (sphere) | granular | gran/hooke | granular / ihs | gran/hooke / ihs |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("µs per atom-step (dt = t_c/50, kappa = 0.01); ratios are to ihs/disk + atomic + fix nve/disk")
+    print("| N | ranks | ihs/disk + nve/disk | ihs/disk + nve | ihs/disk sphere + nve | granular + nve "
+          "| gran/hooke + nve | granular / ihs | gran/hooke / ihs | nve / nve/disk |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for n, ranks, r in rows:
-        print(f"| {n} | {ranks} | {r['ihs']:.4f} | {r['ihs_sphere']:.4f} | {r['granular']:.4f} | "
-              f"{r['granhooke']:.4f} | {r['granular'] / r['ihs']:.2f} | {r['granhooke'] / r['ihs']:.2f} |")
+        base = r["ihs_disk"]
+        print(f"| {n} | {ranks} | {base:.4f} | {r['ihs']:.4f} | {r['ihs_sphere']:.4f} | {r['granular']:.4f} | "
+              f"{r['granhooke']:.4f} | {r['granular'] / base:.2f} | {r['granhooke'] / base:.2f} | "
+              f"{r['ihs'] / base:.2f} |")
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@
 // LAMMPS manual) is declared here.
 
 #include "lammps.h"
+#include "fix_nve_disk.h"
 #include "pair_ihs_disk.h"
 
 using namespace LAMMPS_NS;
@@ -32,6 +33,11 @@ static Pair *ihs_disk_creator(LAMMPS *lmp)
   return new PairIHSDisk(lmp);
 }
 
+static Fix *nve_disk_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixNVEDisk(lmp, argc, argv);
+}
+
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
   lammpsplugin_t plugin;
@@ -44,5 +50,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.author = "ihs-vortex project";
   plugin.creator.v1 = (lammpsplugin_factory1 *) &ihs_disk_creator;
   plugin.handle = handle;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "nve/disk";
+  plugin.info = "nve/disk: 2D velocity Verlet for point masses with per-type masses v1.0";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &nve_disk_creator;
   (*register_plugin)(&plugin, lmp);
 }

@@ -163,3 +163,29 @@ def test_newton_off_gives_same_collision():
     off = collide(0.85, 20, phase=0.3, newton="off")
     assert_allclose(off["v1"], on["v1"], rtol=0, atol=1e-14)
     assert off["collisions"] == on["collisions"] == 1.0
+
+
+def test_three_dimensional_collision_same_restitution():
+    # the force is central and written for x, y, z: in 3D a head-on collision along a diagonal
+    # follows the same discrete map as in 2D
+    lmp = new_lammps()
+    nc, phase = 20, 0.4
+    dt = TC / nc
+    gap = (3.0 + phase) * dt
+    d = (1.0 + gap) / math.sqrt(3.0)
+    for line in ["units lj", "dimension 3", "boundary p p p", "atom_style atomic", "atom_modify map array",
+                 "comm_modify vel yes", "region box block 0 10 0 10 0 10", "create_box 1 box",
+                 "create_atoms 1 single 4 4 4 units box",
+                 f"create_atoms 1 single {4 + d!r} {4 + d!r} {4 + d!r} units box", "mass 1 1.0",
+                 "pair_style ihs/disk", "pair_coeff * * restitution 0.85 contact_time 0.01 diameter 1",
+                 f"timestep {dt!r}", "group a id 1", "group b id 2",
+                 f"velocity a set {0.5 / math.sqrt(3)!r} {0.5 / math.sqrt(3)!r} {0.5 / math.sqrt(3)!r} units box",
+                 f"velocity b set {-0.5 / math.sqrt(3)!r} {-0.5 / math.sqrt(3)!r} {-0.5 / math.sqrt(3)!r} units box",
+                 "fix integrate all nve", f"run {3 + 2 * nc + 4}"]:
+        lmp.command(line)
+    ids = lmp.numpy.extract_atom("id")[:2]
+    v = lmp.numpy.extract_atom("v")[:2][np.argsort(ids)]
+    lmp.close()
+    n = np.ones(3) / math.sqrt(3.0)
+    e = (v[1] - v[0]) @ n          # incoming relative normal speed was -1
+    assert_allclose(e, discrete_restitution(0.85, nc, phase), rtol=1e-9)

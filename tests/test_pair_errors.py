@@ -120,3 +120,14 @@ def test_plugin_that_fails_to_load(tmp_path):
     lmp = new_lammps(plugin=False)
     with pytest.raises(PluginError, match="failed to load"):
         load_plugin(lmp, bad)
+
+
+def test_nve_disk_refuses_3d():
+    lmp = new_lammps()
+    for line in ["units lj", "dimension 3", "atom_style atomic", "region box block 0 5 0 5 0 5",
+                 "create_box 1 box", "create_atoms 1 single 1 1 1", "mass 1 1.0", "comm_modify vel yes",
+                 "pair_style ihs/disk", "pair_coeff * * restitution 0.9 contact_time 0.01 diameter 1",
+                 "timestep 1e-4", "fix integrate all nve/disk"]:
+        lmp.command(line)
+    with pytest.raises(Exception, match="dimension 2"):
+        lmp.command("run 1")

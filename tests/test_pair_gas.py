@@ -19,10 +19,11 @@ OMEGA_ENSKOG = 4.137          # collisions per unit time per particle at phi 0.4
 KAPPA = 0.01                  # contact time over mean free time
 
 
-def gas(style="ihs", alpha=0.85, nc=50, newton="on", comm=None, n=20):
+def gas(style="ihs", alpha=0.85, nc=50, newton="on", comm=None, n=20, atomstyle="sphere",
+        integrator="nve"):
     lmp = new_lammps(comm=comm, plugin=style == "ihs")
     settings = dict(pairstyle=style, n=n, phi=0.4, seed=7, alpha=alpha, tc=KAPPA / OMEGA_ENSKOG,
-                    nc=nc, newton=newton, skin=0.3)
+                    nc=nc, newton=newton, skin=0.3, atomstyle=atomstyle, integrator=integrator)
     for name, value in settings.items():
         lmp.command(f"variable {name} index {value}")
     lmp.file(str(INPUT))
@@ -105,6 +106,26 @@ def test_same_trajectory_as_lammps_granular(style):
     ref.close()
     assert_allclose(x1, x2, rtol=0, atol=1e-12)
     assert_allclose(v1, v2, rtol=0, atol=1e-11)
+
+
+def test_nve_disk_same_trajectory_as_nve():
+    # fix nve/disk is fix nve without z and per-atom masses: identical arithmetic in x and y
+    ref = gas(atomstyle="atomic", integrator="nve")
+    lean = gas(atomstyle="atomic", integrator="nve/disk")
+    for lmp in (ref, lean):
+        lmp.command("run 2000")
+    x1, v1 = state(ref)
+    x2, v2 = state(lean)
+    ref.close()
+    lean.close()
+    assert_allclose(x2, x1, rtol=0, atol=1e-13)
+    assert_allclose(v2, v1, rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("atomstyle, match", [("sphere", "uses per-type masses")])
+def test_nve_disk_refuses_per_atom_masses(atomstyle, match):
+    with pytest.raises(Exception, match=match):
+        gas(atomstyle=atomstyle, integrator="nve/disk").command("run 1")
 
 
 def test_newton_off_same_trajectory():

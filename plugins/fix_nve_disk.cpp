@@ -1,0 +1,67 @@
+#include "fix_nve_disk.h"
+
+#include "atom.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "update.h"
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+FixNVEDisk::FixNVEDisk(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+{
+  if (narg != 3) error->all(FLERR, "fix nve/disk takes no arguments: fix ID group nve/disk");
+  dynamic_group_allow = 1;
+  time_integrate = 1;
+}
+
+int FixNVEDisk::setmask()
+{
+  return INITIAL_INTEGRATE | FINAL_INTEGRATE;
+}
+
+void FixNVEDisk::init()
+{
+  if (domain->dimension != 2)
+    error->all(FLERR, "fix nve/disk integrates in the xy plane only: use it with 'dimension 2' (fix nve in 3D)");
+  if (atom->rmass_flag)
+    error->all(FLERR, "fix nve/disk uses per-type masses: use atom_style atomic (or fix nve)");
+  reset_dt();
+}
+
+void FixNVEDisk::reset_dt()
+{
+  dtv = update->dt;
+  dtf = 0.5 * update->dt * force->ftm2v;
+}
+
+void FixNVEDisk::initial_integrate(int /*vflag*/)
+{
+  double **x = atom->x, **v = atom->v, **f = atom->f;
+  const double *mass = atom->mass;
+  const int *type = atom->type, *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double dtfm = dtf / mass[type[i]];
+    v[i][0] += dtfm * f[i][0];
+    v[i][1] += dtfm * f[i][1];
+    x[i][0] += dtv * v[i][0];
+    x[i][1] += dtv * v[i][1];
+  }
+}
+
+void FixNVEDisk::final_integrate()
+{
+  double **v = atom->v, **f = atom->f;
+  const double *mass = atom->mass;
+  const int *type = atom->type, *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double dtfm = dtf / mass[type[i]];
+    v[i][0] += dtfm * f[i][0];
+    v[i][1] += dtfm * f[i][1];
+  }
+}

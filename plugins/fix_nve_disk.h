@@ -1,0 +1,28 @@
+// fix nve/disk: velocity Verlet for point masses in the xy plane only (2D), with per-type masses.
+// The same scheme as fix nve, minus the z component and the per-atom mass branch: the lean
+// integrator the freely cooling scene needs (pair ihs/disk relies on x(t) - x(t-dt) = dt v(t-dt/2),
+// which this keeps).
+
+#ifndef LMP_FIX_NVE_DISK_H
+#define LMP_FIX_NVE_DISK_H
+
+#include "fix.h"
+
+namespace LAMMPS_NS {
+
+class FixNVEDisk : public Fix {
+ public:
+  FixNVEDisk(class LAMMPS *, int, char **);
+  int setmask() override;
+  void init() override;
+  void initial_integrate(int) override;
+  void final_integrate() override;
+  void reset_dt() override;
+
+ private:
+  double dtv, dtf;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
