@@ -1,0 +1,1 @@
+"""Post-processing of IHS runs: reading, fields, Fourier modes, fits, theory, figures."""

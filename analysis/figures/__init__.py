@@ -1,0 +1,1 @@
+"""Figures of the project: shared style (style.py) and one module per group of figures."""

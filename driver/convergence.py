@@ -1,0 +1,294 @@
+"""Stiffness-convergence check: how far a soft-disk setting is from inelastic hard disks.
+
+Runs the freely cooling scene on a grid of contact fractions kappa and steps per contact n_c
+(several seeds each), measures the observables that carry the physics, fits each one as
+    X(kappa, n_c) = X0 + a * kappa + b / n_c        (both leading corrections are first order)
+and reports every setting's distance from the limit X0 with its error, flagging those further
+than a tolerance the user sets.
+
+    python -m driver.convergence --out results/convergence --N 400 --phi 0.4 --alpha 0.85 \\
+        --kappas 0.04 0.02 0.01 --steps-per-contact 10 20 50 --seeds 1 2 3 --tau-end 20
+
+Observables (all dimensionless, all -> a known value for IHS where theory has one):
+- restitution: mean restitution of the discrete binary collision over onset phases, as the
+  pair style reports it at start-up (exact for the setting; IHS: alpha);
+- collision_rate: Δτ / (ω_E ∫ sqrt(E) dt) over the window, the collision frequency in units of
+  the Enskog value at the current temperature (E = T in the homogeneous state; theory: 1);
+- cooling_rate: −d ln E / dτ over the window over (1 − α²)/2 (Haff; theory: 1).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from analysis.theory import collision_frequency, gamma0
+
+OBSERVABLES = ("restitution", "collision_rate", "cooling_rate")
+# The discrete collision converges to the nominal restitution by construction (the damping is
+# inverted from alpha), so its limit is known exactly and is not extrapolated; it is also
+# deterministic (no seed scatter) and jumps with n_c, which no smooth fit would describe.
+KNOWN_LIMITS = {"restitution": 1.0}
+DEFAULT_WINDOW = (1.0, None)          # τ window of the gas observables: skip the first collision
+_RESTITUTION_LINE = re.compile(r"discrete restitution ([0-9.eE+-]+) \+- ([0-9.eE+-]+)")
+
+
+# --- measurements on one run folder ---------------------------------------------------------
+
+def read_timeseries_csv(run_dir: Path) -> dict:
+    data = np.genfromtxt(Path(run_dir) / "timeseries.csv", delimiter=",", names=True)
+    return {name: np.asarray(data[name], dtype=float) for name in data.dtype.names}
+
+
+def window_mask(tau: np.ndarray, window) -> np.ndarray:
+    lo, hi = window
+    hi = np.inf if hi is None else hi
+    mask = (tau >= lo) & (tau <= hi)
+    if mask.sum() < 3:
+        raise ValueError(f"the τ window {window} holds {mask.sum()} records (need >= 3): "
+                         f"the run reaches τ = {tau.max():.3g}")
+    return mask
+
+
+def collision_rate_ratio(ts: dict, phi: float, window=DEFAULT_WINDOW) -> float:
+    """Collisions per particle over the window divided by what Enskog predicts at E(t) = T(t)."""
+    m = window_mask(ts["tau"], window)
+    t, tau, E = ts["t"][m], ts["tau"][m], ts["E"][m]
+    expected = collision_frequency(phi, 1.0) * np.trapezoid(np.sqrt(E), t)
+    return float((tau[-1] - tau[0]) / expected)
+
+
+def cooling_rate_ratio(ts: dict, alpha: float, window=DEFAULT_WINDOW) -> float:
+    """−d ln E / dτ (least squares over the window) divided by Haff's 2 γ0 = (1 − α²)/2."""
+    m = window_mask(ts["tau"], window)
+    slope = np.polyfit(ts["tau"][m], np.log(ts["E"][m]), 1)[0]
+    return float(-slope / (2.0 * gamma0(alpha)))
+
+
+def discrete_restitution_from_log(log_path: Path) -> float:
+    """The restitution the pair style reports for its discrete collision (over onset phases)."""
+    text = Path(log_path).read_text(errors="replace")
+    found = _RESTITUTION_LINE.findall(text)
+    if not found:
+        raise ValueError(f"{log_path} has no 'discrete restitution' line from pair ihs/disk")
+    return float(found[-1][0])
+
+
+# --- the grid -------------------------------------------------------------------------------
+
+@dataclass
+class ConvergenceCheck:
+    """Parameters of the check; compute() runs it; results are in .table and .limits."""
+
+    base: object                               # driver.settings.RunSettings of the scene
+    kappas: tuple = (0.04, 0.02, 0.01)
+    steps_per_contact: tuple = (10, 20, 50)
+    seeds: tuple = (1, 2, 3)
+    window: tuple = DEFAULT_WINDOW
+    tolerance: float = 0.01                    # relative distance from the limit that is flagged
+    out: Path = Path("results/convergence")
+    table: list = field(default_factory=list, init=False)
+    limits: dict = field(default_factory=dict, init=False)
+
+    def __post_init__(self):
+        if len(set(self.kappas)) < 2:
+            raise ValueError(f"kappas needs at least two different values to extrapolate, got {self.kappas}")
+        if not self.tolerance > 0:
+            raise ValueError(f"tolerance must be > 0 (relative), got {self.tolerance}")
+        if not self.seeds:
+            raise ValueError("seeds must not be empty")
+        for k in self.kappas:
+            replace(self.base, kappa=k)            # validates each setting before any compute
+        for n in self.steps_per_contact:
+            replace(self.base, steps_per_contact=n)
+        self.out = Path(self.out)
+
+    def run_folder(self, kappa, nc, seed) -> Path:
+        return self.out / f"kappa{kappa:g}_nc{nc}_seed{seed}"
+
+    def compute(self, comm=None, progress=sys.stderr) -> "ConvergenceCheck":
+        from driver.run import CoolingRun
+        if comm is None:
+            from mpi4py import MPI
+            comm = MPI.COMM_WORLD
+        rows = []
+        settings_list = [(k, n) for k in self.kappas for n in self.steps_per_contact]
+        for i, (kappa, nc) in enumerate(settings_list):
+            values = {name: [] for name in OBSERVABLES}
+            wall = 0.0
+            for seed in self.seeds:
+                settings = replace(self.base, kappa=kappa, steps_per_contact=nc, seed=seed, dump_tau=())
+                folder = self.run_folder(kappa, nc, seed)
+                start = time.perf_counter()
+                CoolingRun(settings, folder, comm, progress_seconds=1e9).compute()
+                wall += time.perf_counter() - start
+                ts = read_timeseries_csv(folder)
+                values["restitution"].append(discrete_restitution_from_log(folder / "log.lammps")
+                                             / self.base.alpha)
+                values["collision_rate"].append(collision_rate_ratio(ts, self.base.phi, self.window))
+                values["cooling_rate"].append(cooling_rate_ratio(ts, self.base.alpha, self.window))
+            row = dict(kappa=kappa, steps_per_contact=nc, seeds=len(self.seeds), wall_seconds=wall)
+            for name, v in values.items():
+                v = np.asarray(v)
+                row[name] = float(v.mean())
+                row[name + "_sem"] = float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1 else float("nan")
+            row["restitution_sem"] = 0.0      # the same discrete collision for every seed
+            rows.append(row)
+            if comm.Get_rank() == 0 and progress is not None:
+                print(f"[convergence] {i + 1}/{len(settings_list)} kappa={kappa:g} n_c={nc}: "
+                      + ", ".join(f"{n}={row[n]:.4f}" for n in OBSERVABLES)
+                      + f" ({wall:.1f} s)", file=progress, flush=True)
+        self.table = rows
+        self.limits = {name: (dict(value=KNOWN_LIMITS[name], sem=0.0, known=True)
+                              if name in KNOWN_LIMITS else extrapolate(rows, name))
+                       for name in OBSERVABLES}
+        for row in rows:
+            for name in OBSERVABLES:
+                lim = self.limits[name]
+                d = row[name] - lim["value"]
+                err = math.hypot(_finite(row[name + "_sem"]), lim["sem"])
+                row[name + "_distance"] = d
+                row[name + "_distance_sem"] = err
+                row[name + "_flag"] = bool(abs(d) > self.tolerance * abs(lim["value"]))
+        return self
+
+    # --- output -----------------------------------------------------------------------------
+    def write(self) -> None:
+        self.out.mkdir(parents=True, exist_ok=True)
+        summary = dict(tolerance=self.tolerance, window=list(self.window), limits=self.limits,
+                       table=self.table, settings=_settings_dict(self.base),
+                       model="X = X0 + a*kappa + b/steps_per_contact (weighted least squares)")
+        (self.out / "convergence.json").write_text(json.dumps(summary, indent=2))
+        (self.out / "convergence.md").write_text(self.format_table())
+        plot(self, self.out / "convergence")
+
+    def format_table(self) -> str:
+        head = "| kappa | n_c | " + " | ".join(f"{n} − limit (rel.)" for n in OBSERVABLES) + " | wall s |"
+        lines = [head, "|" + "---|" * (3 + len(OBSERVABLES))]
+        for row in self.table:
+            cells = []
+            for name in OBSERVABLES:
+                lim = self.limits[name]["value"]
+                flag = " ⚠" if row[name + "_flag"] else ""
+                cells.append(f"{row[name + '_distance'] / lim:+.4f} ± {row[name + '_distance_sem'] / abs(lim):.4f}{flag}")
+            lines.append(f"| {row['kappa']:g} | {row['steps_per_contact']} | " + " | ".join(cells)
+                         + f" | {row['wall_seconds']:.1f} |")
+        lines.append("")
+        lines.append("limits (kappa -> 0, n_c -> inf): " + ", ".join(
+            f"{n} = {self.limits[n]['value']:.4f} ± {self.limits[n]['sem']:.4f}" for n in OBSERVABLES))
+        lines.append(f"⚠: further from the limit than the tolerance {self.tolerance:g} (relative)")
+        return "\n".join(lines) + "\n"
+
+
+def _finite(x: float) -> float:
+    return 0.0 if not math.isfinite(x) else x
+
+
+def _settings_dict(settings) -> dict:
+    return settings.to_dict() if hasattr(settings, "to_dict") else dict(vars(settings))
+
+
+def extrapolate(rows: list, name: str) -> dict:
+    """Weighted least squares of X = X0 + a kappa + b / n_c; X0 with its standard error.
+
+    With one n_c only the b term is dropped. Weights are 1/sem² where the seeds give one,
+    otherwise equal; the error is scaled by the reduced chi² when that exceeds one."""
+    kappa = np.array([r["kappa"] for r in rows])
+    inv_n = np.array([1.0 / r["steps_per_contact"] for r in rows])
+    y = np.array([r[name] for r in rows])
+    sem = np.array([r[name + "_sem"] for r in rows])
+    columns = [np.ones_like(kappa), kappa]
+    if len(set(inv_n)) > 1:
+        columns.append(inv_n)
+    A = np.stack(columns, axis=1)
+    if np.all(np.isfinite(sem)) and np.all(sem > 0):
+        w = 1.0 / sem
+    else:
+        w = np.ones_like(y)
+    coef, *_ = np.linalg.lstsq(A * w[:, None], y * w, rcond=None)
+    resid = (y - A @ coef) * w
+    dof = len(y) - A.shape[1]
+    cov = np.linalg.inv((A * w[:, None]).T @ (A * w[:, None]))
+    if dof > 0:
+        chi2 = float(resid @ resid / dof)
+        if chi2 > 1 or not np.all(np.isfinite(sem)):
+            cov = cov * chi2
+    out = dict(value=float(coef[0]), sem=float(math.sqrt(max(cov[0, 0], 0.0))),
+               slope_kappa=float(coef[1]))
+    if A.shape[1] == 3:
+        out["slope_inv_steps"] = float(coef[2])
+    return out
+
+
+def plot(check: ConvergenceCheck, stem: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from analysis.figures.style import save_figure
+
+    fig, axes = plt.subplots(1, len(OBSERVABLES), figsize=(4.2 * len(OBSERVABLES), 3.6), squeeze=False)
+    for ax, name in zip(axes[0], OBSERVABLES):
+        lim = check.limits[name]["value"]
+        for nc in sorted({r["steps_per_contact"] for r in check.table}):
+            rows = [r for r in check.table if r["steps_per_contact"] == nc]
+            ax.errorbar([r["kappa"] for r in rows], [r[name + "_distance"] / lim for r in rows],
+                        yerr=[r[name + "_distance_sem"] / abs(lim) for r in rows], marker="o",
+                        capsize=3, label=f"$n_c$ = {nc}")
+        ax.axhspan(-check.tolerance, check.tolerance, color="0.9", label="tolerance")
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_xlabel(r"contact fraction $\kappa = t_c\,\omega$ (dimensionless)")
+        ax.set_ylabel(f"{name}: relative distance from limit")
+        ax.set_title(f"{name}: limit {lim:.4f} ± {check.limits[name]['sem']:.4f}", fontsize=9)
+    axes[0][0].legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, str(stem))
+    plt.close(fig)
+
+
+# --- command line ---------------------------------------------------------------------------
+
+def main(argv=None) -> int:
+    from driver.settings import RunSettings
+    defaults = RunSettings()
+    p = argparse.ArgumentParser(prog="python -m driver.convergence", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out", default="results/convergence")
+    p.add_argument("--N", type=int, default=defaults.N)
+    p.add_argument("--phi", type=float, default=defaults.phi)
+    p.add_argument("--alpha", type=float, default=defaults.alpha)
+    p.add_argument("--kappas", type=float, nargs="+", default=[0.04, 0.02, 0.01])
+    p.add_argument("--steps-per-contact", type=int, nargs="+", default=[10, 20, 50])
+    p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    p.add_argument("--tau-end", type=float, default=20.0)
+    p.add_argument("--window", type=float, nargs=2, default=None, metavar=("TAU_MIN", "TAU_MAX"),
+                   help="τ window of the gas observables (default 1 to tau_end)")
+    p.add_argument("--tolerance", type=float, default=0.01)
+    args = p.parse_args(argv)
+    try:
+        base = replace(defaults, N=args.N, phi=args.phi, alpha=args.alpha, tau_end=args.tau_end,
+                       dump_tau=())
+        window = tuple(args.window) if args.window else (DEFAULT_WINDOW[0], args.tau_end)
+        check = ConvergenceCheck(base, tuple(args.kappas), tuple(args.steps_per_contact),
+                                 tuple(args.seeds), window, args.tolerance, Path(args.out))
+    except ValueError as error:
+        print(f"python -m driver.convergence: {error}", file=sys.stderr)
+        return 2
+    from mpi4py import MPI
+    check.compute(MPI.COMM_WORLD)
+    if MPI.COMM_WORLD.Get_rank() == 0:
+        check.write()
+        print(check.format_table())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,81 @@
+"""The stiffness-convergence check: measurements on planted time series, the extrapolation, and
+one tiny end-to-end grid."""
+
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from analysis.theory import collision_frequency, gamma0
+from driver.convergence import (ConvergenceCheck, collision_rate_ratio, cooling_rate_ratio,
+                                extrapolate, read_timeseries_csv)
+from driver.settings import RunSettings
+
+
+def haff_series(alpha, phi, rate_factor=1.0, cool_factor=1.0, n=400):
+    """Homogeneous cooling: E(τ) = exp(-2 γ0 c τ), dτ/dt = f ω_E sqrt(E), sampled in τ."""
+    tau = np.linspace(0.0, 20.0, n)
+    g = 2 * gamma0(alpha) * cool_factor
+    E = np.exp(-g * tau)
+    # dt = dτ / (f ω_E sqrt(E)) integrates to t(τ) = (exp(g τ/2) - 1) / (f ω_E g / 2)
+    w = collision_frequency(phi, 1.0) * rate_factor
+    t = (np.exp(0.5 * g * tau) - 1.0) / (w * 0.5 * g)
+    return dict(tau=tau, t=t, E=E)
+
+
+@pytest.mark.parametrize("rate, cool", [(1.0, 1.0), (0.93, 1.05)])
+def test_measurements_recover_planted_rates(rate, cool):
+    ts = haff_series(0.85, 0.4, rate, cool)
+    # trapezoid error of ∫ sqrt(E) dt on 400 points is O(h^2) ~ 1e-6 relative
+    assert_allclose(collision_rate_ratio(ts, 0.4, (1.0, 20.0)), rate, rtol=1e-5)
+    assert_allclose(cooling_rate_ratio(ts, 0.85, (1.0, 20.0)), cool, rtol=1e-10)
+
+
+def test_window_too_short_is_refused():
+    ts = haff_series(0.85, 0.4)
+    with pytest.raises(ValueError, match="window"):
+        cooling_rate_ratio(ts, 0.85, (30.0, 40.0))
+
+
+def test_extrapolation_recovers_planted_limit():
+    rng = np.random.default_rng(3)
+    rows = []
+    for kappa in (0.04, 0.02, 0.01):
+        for nc in (10, 20, 50):
+            sem = 0.002
+            rows.append(dict(kappa=kappa, steps_per_contact=nc,
+                             x=1.0 + 0.8 * kappa + 0.05 / nc + rng.normal(0, sem), x_sem=sem))
+    fit = extrapolate(rows, "x")
+    # 9 points with noise 0.002: the intercept's error is a few times that; 3 sigma
+    assert abs(fit["value"] - 1.0) < 3 * fit["sem"]
+    assert fit["sem"] < 0.01
+    assert abs(fit["slope_kappa"] - 0.8) < 3 * 0.2 + 0.3
+
+
+def test_check_needs_two_kappas():
+    with pytest.raises(ValueError, match="at least two"):
+        ConvergenceCheck(RunSettings(N=50, tau_end=2.0), kappas=(0.02,))
+
+
+def test_bad_setting_refused_before_compute(tmp_path):
+    with pytest.raises(ValueError, match="steps_per_contact"):
+        ConvergenceCheck(RunSettings(N=50, tau_end=2.0), steps_per_contact=(2,), out=tmp_path)
+
+
+def test_tiny_grid_end_to_end(tmp_path):
+    base = RunSettings(N=60, phi=0.3, alpha=0.85, tau_end=4.0, dump_tau=())
+    check = ConvergenceCheck(base, kappas=(0.08, 0.04), steps_per_contact=(10, 20), seeds=(1, 2),
+                             window=(0.5, 4.0), tolerance=0.05, out=tmp_path).compute(progress=None)
+    check.write()
+    assert (tmp_path / "convergence.json").exists()
+    assert (tmp_path / "convergence.png").stat().st_size > 0
+    assert (tmp_path / "convergence.pdf").stat().st_size > 0
+    assert len(check.table) == 4
+    for row in check.table:
+        # the discrete restitution at 10-20 steps per contact is within 0.5% of alpha (kernel)
+        assert abs(row["restitution"] - 1.0) < 5e-3
+        # 60 disks to τ = 4 at two seeds: a sloppy gas, but the rates are O(1) and positive
+        assert 0.5 < row["collision_rate"] < 1.5
+        assert 0.5 < row["cooling_rate"] < 1.5
+        assert isinstance(row["collision_rate_flag"], bool)
