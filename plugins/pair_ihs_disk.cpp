@@ -443,7 +443,7 @@ double PairIHSDisk::init_one(int i, int j)
       utils::logmesg(lmp,
                      "ihs/disk types {} {}: restitution {} contact_time {:.6g} stiffness {:.6g} "
                      "damping {:.6g} (m_eff {:.6g}{}) diameter {} steps_per_contact {:.4g} "
-                     "calibrate {} discrete restitution {:.6g} +- {:.2g} (over onset phases)\n",
+                     "calibrate {} discrete restitution {:.9g} +- {:.2g} (over onset phases)\n",
                      i, j, alpha, tc, k_pair[i][j], c_pair[i][j], meff,
                      atom->rmass_flag ? ", lightest pair" : "", diameter[i][j], steps,
                      calibrate ? "yes" : "no", stats.mean, stats.sd);
