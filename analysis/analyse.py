@@ -1,0 +1,394 @@
+"""Measure every quantity of SCIENCE.md §4 from one run folder and compare with the theory.
+
+    python -m analysis.analyse RUN [--tau-fit-min 200]      → RUN/analysis.json
+
+`analyse_run(run_dir)` returns {key: entry} where every entry is
+    {"value", "sem", "window", "window_of", "theory", "theory_label", "label"}
+("window" = [lo, hi] of the data used, in the variable "window_of"; null where no window
+applies; "theory" null where the theory has no number; optional "theory_sem" when the
+reference is itself measured, "theory_paper" for the paper's quoted value). Signs: dT_dn_ratio
+is signed, the theory −|δT̃/δñ| (dense regions cold). Besides the entries, the key "meta"
+holds the run's N, φ, α, final τ, and "skipped" the groups that could not be measured, with the
+reason (e.g. a short run has no τ > 200 window).
+
+Where T̄ comes from: the residual of the shear fit (fits.fit_shear_state) at each dump, i.e. the
+thermal velocities with the fitted k0 shear mode removed. Unlike coarse-grained cells, this reads
+no shear gradient as heat (analysis/fields.py quantifies that bias); the cell value is recorded
+as "T_bar_cells" for comparison.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from analysis import fits
+
+# Defaults of the per-run analysis (one place; the CLI and the figures use these).
+TAU_FIT_MIN = 200.0  # late-time window τ > 200 (SCIENCE.md §4, N = 400)
+HAFF_TAU_MAX = 5.0  # homogeneous cooling: τ < ~5, before the shear mode has grown
+GROWTH_TAU_MAX = 50.0  # linear growth of the shear modes from thermal noise (N = 400)
+PROFILE_BINS = 16  # strips for δñ(y), δT̃(y): ~25 disks per strip at N = 400
+T0 = 1.0  # initial temperature (units)
+MASS = 1.0
+
+
+# ---------------------------------------------------------------- entries
+
+def _number(x):
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def entry(value, sem=None, window=None, window_of=None, theory=None, theory_label=None,
+          label="", theory_sem=None):
+    """One analysis.json entry; an `fits.Estimate` may be passed as value.
+
+    theory_sem: set when the reference is itself a measurement (a consistency check).
+    """
+    if isinstance(value, fits.Estimate):
+        value, sem = value.value, value.sem
+    item = {"value": value if isinstance(value, str) else _number(value),
+            "sem": _number(sem),
+            "window": None if window is None else [_number(w) for w in window],
+            "window_of": window_of, "theory": _number(theory), "theory_label": theory_label,
+            "label": label}
+    if theory_sem is not None:
+        item["theory_sem"] = _number(theory_sem)
+    return item
+
+
+def is_entry(item) -> bool:
+    return isinstance(item, dict) and "value" in item and "sem" in item
+
+
+# ---------------------------------------------------------------- per-frame measurements
+
+def shear_fit_of(frame) -> fits.ShearStateFit:
+    """The shear state of one frame (T̄ from the residual thermal velocities)."""
+    return fits.fit_shear_state(frame.positions, frame.velocities, frame.box_length, mass=MASS)
+
+
+def energy_of(frame) -> float:
+    """Kinetic energy per particle, flow included: (1/N) Σ ½ m v²."""
+    return float(0.5 * MASS * np.mean(np.sum(frame.velocities**2, axis=1)))
+
+
+def temperature_history(frames):
+    """τ and T̄ (Estimate) of every frame, T̄ from its shear fit."""
+    tau = np.array([f.tau for f in frames])
+    T = [shear_fit_of(f).T_bar for f in frames]
+    return tau, T
+
+
+def shear_mode_numbers(phi, alpha, n_max=3):
+    """Mode numbers (half plane) grouped by |n|², keeping only unstable k < k*⊥."""
+    from analysis import fourier, theory
+
+    modes = fourier.mode_numbers(n_max)
+    n_squared = (modes**2).sum(axis=1)
+    groups = {}
+    for n_sq in np.unique(n_squared):
+        groups[int(n_sq)] = modes[n_squared == n_sq]
+    return groups, theory.k_perp_star(phi, alpha)
+
+
+def transverse_mode_history(frames, phi, alpha):
+    """k (unstable ones only) and the coherent |ũ_k⊥| of each frame.
+
+    |ũ_k⊥|² is averaged over the vectors of equal |k| after subtracting each one's incoherent
+    floor Σ_j v_j⊥² (its value for uncorrelated positions; N T̄/m, i.e. N/2 in units of v̄0², for
+    a gas at rest): what is left is the coherent flow that grows at z⊥(k); NaN where nothing
+    is left above the floor. v̄0 is from the coarse-grained T̄, which removes every
+    long-wavelength flow mode (not only the k0 shear fitted at late times).
+    """
+    from analysis import fourier
+    from analysis.fields import CoarseGrainedFields
+
+    groups, k_star = shear_mode_numbers(phi, alpha)
+    L = frames[0].box_length
+    kept = [n_sq for n_sq in groups if 2 * np.pi * np.sqrt(n_sq) / L < k_star]
+    k = np.array([2 * np.pi * np.sqrt(n_sq) / L for n_sq in kept])
+    amplitudes = np.empty((len(frames), len(kept)))
+    for i, frame in enumerate(frames):
+        fields = CoarseGrainedFields().compute(frame.positions, frame.velocities, L)
+        v0 = fields.v0_bar
+        for j, n_sq in enumerate(kept):
+            modes = groups[n_sq]
+            u_k = fourier.particle_modes(frame.positions, frame.velocities, L, modes)
+            _, transverse = fourier.longitudinal_transverse(modes, u_k)
+            # incoherent floor Σ_j v_j⊥² (= N T̄/m at rest; includes other modes' flow energy)
+            k_hat = modes / np.linalg.norm(modes, axis=1, keepdims=True)
+            v_perp = frame.velocities[:, None, 1] * k_hat[None, :, 0] \
+                - frame.velocities[:, None, 0] * k_hat[None, :, 1]
+            floor = np.sum(v_perp**2, axis=0)
+            coherent = np.mean((np.abs(transverse) ** 2 - floor) / v0**2)
+            amplitudes[i, j] = np.sqrt(coherent) if coherent > 0 else np.nan
+    return k, amplitudes
+
+
+def profiles_of(frame, shear: fits.ShearStateFit, n_bins=PROFILE_BINS):
+    """δñ, δT̃ along the gradient axis with the fitted shear flow removed from each particle."""
+    from analysis.fields import CoarseGrainedFields
+
+    fields = CoarseGrainedFields().compute(frame.positions, frame.velocities, frame.box_length)
+    flow = np.zeros_like(frame.velocities)
+    flow[:, shear.flow_axis] = shear.profile(frame.positions[:, shear.gradient_axis])
+    profile = fields.profile_along(shear.gradient_axis, n_bins, particle_flow=flow)
+    return fields, profile
+
+
+# ---------------------------------------------------------------- groups of quantities
+
+def _final_state(frame, N, phi, alpha, n_bins):
+    from analysis import theory
+
+    shear = shear_fit_of(frame)
+    E = energy_of(frame)
+    T = shear.T_bar
+    v0 = np.sqrt(2.0 * T.value / MASS)
+    E_over_T = E / T.value
+    fields, profile = profiles_of(frame, shear, n_bins)
+    gradient = "y" if shear.gradient_axis == 1 else "x"
+    profiles = fits.fit_density_temperature_profiles(
+        profile.centers, profile.delta_n, profile.delta_T, shear.k0, shear.phase.value)
+    at = f"at τ = {frame.tau:g}"
+    return {
+        "shear_flow_axis": entry(shear.flow_direction,
+                                 label=f"direction of the shear flow {at} (varies along "
+                                       f"{gradient})"),
+        "shear_amplitude_over_v0": entry(shear.scaled_amplitude,
+                                         theory=theory.shear_amplitude(N, phi, alpha),
+                                         theory_label="A0",
+                                         label=f"A/v̄0 {at}"),
+        "shear_amplitude": entry(shear.amplitude, label=f"A {at} (σ/time)"),
+        "shear_phase": entry(shear.phase, label=f"θ {at} (rad)"),
+        "other_shear_amplitude": entry(shear.other_amplitude,
+                                       label=f"amplitude of the other shear state {at} (σ/time)"),
+        "E_over_T": entry(E_over_T, sem=E_over_T * T.sem / T.value,
+                          theory=theory.energy_over_temperature(N, phi, alpha),
+                          theory_label="dγ0/(2x)", label=f"E/T̄ {at}"),
+        "T_bar": entry(T, label=f"T̄ {at} (T0)"),
+        "T_bar_cells": entry(fields.T_bar, sem=fields.T_bar_sem,
+                             label=f"T̄ from {fields.cells_per_side}² cells {at} (T0)"),
+        "E": entry(E, sem=0.0, label=f"E per particle {at} (T0)"),
+        "v0": entry(v0, sem=0.5 * v0 * T.sem / T.value, label=f"v̄0 {at} (σ/time)"),
+        "dT_dn_ratio": entry(profiles.ratio, window=profiles.density.window, window_of=gradient,
+                             theory=-theory.density_temperature_ratio(phi, alpha),
+                             theory_label="−|δT̃/δñ| (opposite phase)",
+                             label=f"δT̃/δñ amplitude ratio {at}"),
+        "dn_amplitude": entry(profiles.density.amplitude, window=profiles.density.window,
+                              window_of=gradient,
+                              label=f"δñ amplitude on +cos2(k0{gradient}+θ) {at}"),
+        "dT_amplitude": entry(profiles.temperature.amplitude, window=profiles.density.window,
+                              window_of=gradient,
+                              label=f"δT̃ amplitude on +cos2(k0{gradient}+θ) {at}"),
+        "dn_phase_shift": entry(profiles.density.phase_shift, theory=0.0,
+                                theory_label="in phase",
+                                label=f"δñ phase shift {at} (rad)"),
+        "dT_phase_shift": entry(profiles.temperature.phase_shift, theory=0.0,
+                                theory_label="in phase",
+                                label=f"δT̃ phase shift {at} (rad)"),
+    }
+
+
+def _temperature_decay(frames, N, phi, alpha, tau_fit_min):
+    from analysis import theory
+
+    tau, T = temperature_history(frames)
+    decay = fits.fit_temperature_decay(tau, [t.value for t in T], tau_min=tau_fit_min)
+    return {
+        "T_e_fit": entry(decay.T_e, window=decay.window, window_of="tau",
+                         label="T_e from T̄(τ) ≃ T_e exp(−rτ) at the dumps (T0)"),
+        "T_decay_rate": entry(decay.rate, window=decay.window, window_of="tau",
+                              theory=theory.temperature_decay_rate(N, phi, alpha),
+                              theory_label="2x", label="r of T̄(τ) at the dumps (per collision)"),
+    }
+
+
+def _temperature_from_omega(timeseries, N, phi, alpha, tau_fit_min, T_e_fit=None):
+    """T_e and r from ω(t); compared with the dumps' T_e fit when there is one."""
+    from analysis import theory
+
+    omega0 = theory.collision_frequency(phi, T=T0)
+    from_omega = fits.temperature_from_collision_rate(timeseries["t"], timeseries["tau"], omega0,
+                                                      tau_min=tau_fit_min, T0=T0)
+    reference = {} if T_e_fit is None else {"theory": T_e_fit["value"],
+                                            "theory_sem": T_e_fit["sem"],
+                                            "theory_label": "T_e of the T̄ fit"}
+    return {
+        "T_e_from_omega": entry(from_omega.T_e, window=from_omega.window, window_of="tau",
+                                label="T_e from ω(t), dτ/dt = ω0 (T̄/T0)^½ (T0)", **reference),
+        "T_decay_rate_from_omega": entry(from_omega.rate, window=from_omega.window,
+                                         window_of="tau",
+                                         theory=theory.temperature_decay_rate(N, phi, alpha),
+                                         theory_label="2x", label="r from ω(t) (per collision)"),
+    }
+
+
+def _tail(timeseries, N, phi, alpha, tau_fit_min):
+    from analysis import theory
+
+    tau, t, E = timeseries["tau"], timeseries["t"], timeseries["E"]
+    late = tau >= tau_fit_min
+    if not late.any():
+        raise ValueError(f"no record with τ >= {tau_fit_min} (last τ = {tau.max():g})")
+    tail = fits.fit_tail(t, E, N, t_min=float(t[late].min()))
+    return {
+        "B": entry(tail.B, window=tail.window, window_of="t",
+                   theory=theory.tail_amplitude_B(phi, alpha), theory_label="dγ0T0/(2ω0²x³N³)",
+                   label="B of E ≃ B N³/(t − t_e)²") | {"theory_paper": theory.B_PAPER},
+        "t_e": entry(tail.t_e, window=tail.window, window_of="t",
+                     label="t_e of E ≃ B N³/(t − t_e)² (time)"),
+    }
+
+
+def _haff(timeseries, phi, alpha, haff_tau_max):
+    from analysis import theory
+
+    tau, t, E = timeseries["tau"], timeseries["t"], timeseries["E"]
+    energy = fits.fit_exponential_decay(tau, E, x_max=haff_tau_max)
+    g0_measured = 0.5 * energy.rate.value
+    g0 = theory.gamma0(alpha)
+    omega0 = fits.initial_collision_frequency(t, tau, g0_measured, tau_max=haff_tau_max)
+    return {
+        "gamma0_haff": entry(g0_measured, sem=0.5 * energy.rate.sem,
+                             window=energy.window, window_of="tau", theory=g0,
+                             theory_label="(1 − α²)/(2d)",
+                             label="γ0 from E(τ) ≃ E0 exp(−2γ0τ)"),
+        "E0_haff": entry(energy.amplitude, window=energy.window, window_of="tau", theory=T0,
+                         theory_label="T0", label="E0 of the Haff fit (T0)"),
+        "omega0": entry(omega0, window=[0.0, haff_tau_max], window_of="tau",
+                        theory=theory.collision_frequency(phi, T=T0), theory_label="Enskog",
+                        label="ω at t = 0 from exp(γ0τ) = 1 + γ0ω0t, measured γ0 (per time)"),
+    }
+
+
+def _late_state_averages(frames, N, phi, alpha, tau_fit_min):
+    """A/v̄0 and E/T̄ averaged over the dumps with τ >= tau_fit_min (both constant there in
+    theory); the sem is the scatter between dumps, so it includes the state's fluctuations."""
+    from analysis import theory
+
+    late = [f for f in frames if f.tau >= tau_fit_min]
+    if len(late) < 3:
+        raise ValueError(f"{len(late)} dumps with τ >= {tau_fit_min}; at least 3 are needed")
+    shears = [shear_fit_of(f) for f in late]
+    scaled = np.array([s.scaled_amplitude.value for s in shears])
+    ratio = np.array([energy_of(f) / s.T_bar.value for f, s in zip(late, shears)])
+    window = [late[0].tau, late[-1].tau]
+
+    def mean_sem(values):
+        return values.mean(), values.std(ddof=1) / np.sqrt(values.size)
+
+    return {
+        "shear_amplitude_over_v0_late": entry(*mean_sem(scaled), window=window, window_of="tau",
+                                              theory=theory.shear_amplitude(N, phi, alpha),
+                                              theory_label="A0",
+                                              label=f"A/v̄0, mean over {len(late)} late dumps"),
+        "E_over_T_late": entry(*mean_sem(ratio), window=window, window_of="tau",
+                               theory=theory.energy_over_temperature(N, phi, alpha),
+                               theory_label="dγ0/(2x)",
+                               label=f"E/T̄, mean over {len(late)} late dumps"),
+    }
+
+
+def _growth(frames, phi, alpha, growth_tau_max):
+    from analysis import theory
+
+    early = [f for f in frames if f.tau <= growth_tau_max]
+    if len(early) < 3:
+        raise ValueError(f"{len(early)} dumps with τ <= {growth_tau_max}; at least 3 are needed")
+    k, amplitudes = transverse_mode_history(early, phi, alpha)
+    growth = fits.fit_growth_rates([f.tau for f in early], amplitudes, k)
+    out = {
+        "gamma0_growth": entry(growth.gamma0, window=growth.window, window_of="tau",
+                               theory=theory.gamma0(alpha), theory_label="(1 − α²)/(2d)",
+                               label="γ0 from z⊥(k) = γ0 − D⊥k²"),
+        "D_perp_growth": entry(growth.D_perp, window=growth.window, window_of="tau",
+                               theory=theory.D_perp(phi), theory_label="Enskog",
+                               label="D⊥ from z⊥(k) = γ0 − D⊥k²")
+        | {"theory_paper": theory.D_PERP_PAPER},
+    }
+    for kj, z, z_sem in zip(growth.k, growth.z, growth.z_sem):
+        n = kj / k[0]
+        out[f"z_perp_k{n:.3g}k0"] = entry(z, sem=z_sem, window=growth.window, window_of="tau",
+                                          theory=theory.z_perp(kj, phi, alpha),
+                                          theory_label="γ0 − D⊥k²",
+                                          label=f"z⊥ at k = {kj:.4g} (per collision)")
+    return out
+
+
+# ---------------------------------------------------------------- the whole run
+
+def analyse_run(run_dir, tau_fit_min=TAU_FIT_MIN, haff_tau_max=HAFF_TAU_MAX,
+                growth_tau_max=GROWTH_TAU_MAX, profile_bins=PROFILE_BINS) -> dict:
+    """Every §4 quantity of one run folder (ARCHITECTURE.md formats) with its theory value."""
+    from analysis import reading
+
+    settings = reading.read_settings(run_dir)
+    timeseries = reading.read_timeseries(run_dir)
+    frames = reading.read_frames(run_dir)
+    if not frames:
+        raise ValueError(f"run folder {run_dir} has no dumps")
+    N, phi, alpha = int(settings["N"]), float(settings["phi"]), float(settings["alpha"])
+    result = {"meta": {"run_dir": str(run_dir), "N": N, "phi": phi, "alpha": alpha,
+                       "tau_final": float(frames[-1].tau), "tau_fit_min": tau_fit_min,
+                       "haff_tau_max": haff_tau_max, "growth_tau_max": growth_tau_max,
+                       "status": settings.get("status")},
+              "skipped": {}}
+    groups = {
+        "final_state": lambda: _final_state(frames[-1], N, phi, alpha, profile_bins),
+        "temperature_decay": lambda: _temperature_decay(frames, N, phi, alpha, tau_fit_min),
+        "temperature_from_omega": lambda: _temperature_from_omega(
+            timeseries, N, phi, alpha, tau_fit_min, result.get("T_e_fit")),
+        "tail": lambda: _tail(timeseries, N, phi, alpha, tau_fit_min),
+        "haff": lambda: _haff(timeseries, phi, alpha, haff_tau_max),
+        "late_state": lambda: _late_state_averages(frames, N, phi, alpha, tau_fit_min),
+        "growth": lambda: _growth(frames, phi, alpha, growth_tau_max),
+    }
+    for name, measure in groups.items():
+        try:  # a short or early-stopped run lacks some windows: record why, keep the rest
+            result.update(measure())
+        except ValueError as error:
+            result["skipped"][name] = str(error)
+    return result
+
+
+def write_analysis(run_dir, **options) -> Path:
+    result = analyse_run(run_dir, **options)
+    path = Path(run_dir) / "analysis.json"
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(result, indent=2, ensure_ascii=False, default=_json_default))
+    tmp.replace(path)  # atomic: a reader never sees a half-written file
+    return path
+
+
+def _json_default(x):
+    if isinstance(x, np.generic):
+        return _number(x) if np.issubdtype(type(x), np.floating) else x.item()
+    raise TypeError(f"not JSON serialisable: {type(x)}")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m analysis.analyse", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run_dir", help="run folder (run.json, timeseries.csv, dumps/)")
+    parser.add_argument("--tau-fit-min", type=float, default=TAU_FIT_MIN)
+    parser.add_argument("--haff-tau-max", type=float, default=HAFF_TAU_MAX)
+    parser.add_argument("--growth-tau-max", type=float, default=GROWTH_TAU_MAX)
+    parser.add_argument("--profile-bins", type=int, default=PROFILE_BINS)
+    args = parser.parse_args(argv)
+    path = write_analysis(args.run_dir, tau_fit_min=args.tau_fit_min,
+                          haff_tau_max=args.haff_tau_max, growth_tau_max=args.growth_tau_max,
+                          profile_bins=args.profile_bins)
+    print(path)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,254 @@
+"""Per-run figures (SCIENCE.md §5, figures 3, 4, 5, 7, Haff's law, shear growth rates).
+
+    python -m analysis.figures.run_figures RUN --out DIR
+
+writes DIR/{fig3_snapshot, fig4_shear_profile, fig5_energy_temperature,
+fig7_density_temperature, haff, shear_growth}.{png,pdf}; shear_growth is skipped (with a
+message) when the run has too few early dumps. Theory (analysis/theory.py) is drawn beside the
+simulation in every panel. Units: σ = m = T0 = 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from analysis import analyse, fits
+from analysis.figures.style import plt, save_figure
+
+THEORY_STYLE = {"color": "k", "linestyle": "--", "linewidth": 1.2}
+SNAPSHOT_CELL_SIDE = 4.0  # σ: ~8 disks per arrow, so the arrows show the flow, not the noise
+
+
+def _new_axes(ax, figsize=None):
+    if ax is not None:
+        return ax.figure, ax
+    fig, ax = plt.subplots(figsize=figsize)
+    return fig, ax
+
+
+def plot_snapshot(frame, ax=None):
+    """Figure 3: disk positions and the coarse-grained flow field (arrows)."""
+    from analysis.fields import CoarseGrainedFields
+
+    fig, ax = _new_axes(ax, figsize=(5.6, 5.2))
+    L = frame.box_length
+    fields = CoarseGrainedFields(cell_side=SNAPSHOT_CELL_SIDE).compute(frame.positions,
+                                                                      frame.velocities, L)
+    # disk diameter σ = 1 drawn to scale: marker size in points² from the axes' data scale
+    ax.set_xlim(0, L)
+    ax.set_ylim(0, L)
+    ax.set_aspect("equal")
+    fig.canvas.draw()
+    points_per_sigma = ax.get_window_extent().width / L * 72.0 / fig.dpi
+    ax.scatter(frame.positions[:, 0], frame.positions[:, 1], s=points_per_sigma**2,
+               color="0.75", edgecolors="0.45", linewidths=0.3)
+    cx, cy = np.meshgrid(fields.cell_centers, fields.cell_centers, indexing="ij")  # [i, j] = x, y
+    flow = np.nan_to_num(fields.scaled_flow)  # empty cells: no arrow
+    # the largest arrow spans about one cell side
+    reference = float(np.ceil(np.max(np.hypot(flow[..., 0], flow[..., 1]), initial=1.0)))
+    ax.quiver(cx, cy, flow[..., 0], flow[..., 1], color="C3", pivot="middle",
+              angles="xy", scale_units="xy", scale=reference / fields.cell_side, width=0.005)
+    ax.set_xlabel("x (σ)")
+    ax.set_ylabel("y (σ)")
+    ax.set_title(f"τ = {frame.tau:g}: flow ũ = u/v̄0 in {fields.cell_side:.2g}σ cells "
+                 f"(arrow of one cell side: |ũ| = {reference:g})", fontsize=9)
+    ax.grid(False)
+    return fig
+
+
+def plot_shear_profile(frame, N, phi, alpha, ax=None):
+    """Figure 4: flow component of every particle versus the gradient coordinate, with the fit."""
+    from analysis import theory
+
+    fig, ax = _new_axes(ax)
+    shear = analyse.shear_fit_of(frame)
+    v0 = np.sqrt(2.0 * shear.T_bar.value / analyse.MASS)
+    s = frame.positions[:, shear.gradient_axis]
+    flow_component = frame.velocities[:, shear.flow_axis] / v0
+    flow_name = "v_x" if shear.flow_axis == 0 else "v_y"
+    coord_name = "y" if shear.gradient_axis == 1 else "x"
+    ax.plot(s, flow_component, ".", color="0.6", markersize=3, label=f"{flow_name}/v̄0, disks")
+    grid = np.linspace(0, frame.box_length, 400)
+    a = shear.scaled_amplitude
+    ax.plot(grid, shear.profile(grid) / v0, color="C0",
+            label=f"fit A cos(k0{coord_name}+θ), A/v̄0 = {a.value:.2f} ± {a.sem:.2f}")
+    A0 = theory.shear_amplitude(N, phi, alpha)
+    ax.plot(grid, A0 * np.cos(shear.k0 * grid + shear.phase.value), **THEORY_STYLE,
+            label=f"theory A0 = {A0:.2f} (fitted θ)")
+    ax.set_xlabel(f"{coord_name} (σ)")
+    ax.set_ylabel(f"{flow_name} / v̄0")
+    ax.set_xlim(0, frame.box_length)
+    ax.set_title(f"shear profile at τ = {frame.tau:g}")
+    ax.legend(loc="upper right")
+    return fig
+
+
+def plot_energy_temperature(timeseries, frames, N, phi, alpha,
+                            tau_fit_min=analyse.TAU_FIT_MIN, ax=None):
+    """Figure 5: E(τ) and T̄(τ) (log scale) with Haff's and the shear state's laws."""
+    from analysis import theory
+
+    fig, ax = _new_axes(ax)
+    tau, E = timeseries["tau"], timeseries["E"]
+    ax.semilogy(tau, E, color="C0", label="E (per particle)")
+    tau_dumps, T_dumps = analyse.temperature_history(frames)
+    ax.semilogy(tau_dumps, [t.value for t in T_dumps], "o", color="C1", label="T̄ at the dumps")
+    g0 = theory.gamma0(alpha)
+    early = np.linspace(0, min(tau.max(), 60.0), 100)
+    ax.semilogy(early, theory.haff_energy_tau(early, 1.0, g0), color="0.4", linestyle=":",
+                label="Haff: E0 exp(−2γ0τ)")
+    ratio_theory = theory.energy_over_temperature(N, phi, alpha)
+    title = "E and T̄"
+    try:
+        decay = fits.fit_temperature_decay(tau_dumps, [t.value for t in T_dumps],
+                                           tau_min=tau_fit_min)
+        late = np.linspace(tau_fit_min * 0.5, tau.max(), 100)
+        T_law = decay.T_e.value * np.exp(-theory.temperature_decay_rate(N, phi, alpha) * late)
+        ax.semilogy(late, T_law, **THEORY_STYLE, label="T_e exp(−2xτ) (fitted T_e)")
+        ax.semilogy(late, ratio_theory * T_law, color="k", linestyle="-.", linewidth=1.2,
+                    label="(E/T̄)_theory · T_e exp(−2xτ)")
+    except ValueError as error:  # no late window in a short run
+        print(f"fig5: no late-time law drawn ({error})", file=sys.stderr)
+    final = frames[-1]
+    shear = analyse.shear_fit_of(final)
+    E_over_T = analyse.energy_of(final) / shear.T_bar.value
+    sem = E_over_T * shear.T_bar.sem / shear.T_bar.value
+    title += f"; E/T̄ at τ = {final.tau:g}: {E_over_T:.2f} ± {sem:.2f} (theory {ratio_theory:.2f})"
+    ax.set_xlabel("τ (collisions per particle)")
+    ax.set_ylabel("energy per particle (T0)")
+    ax.set_title(title, fontsize=9)
+    ax.legend(loc="lower left")
+    return fig
+
+
+def plot_density_temperature(frame, phi, alpha, n_bins=analyse.PROFILE_BINS, ax=None):
+    """Figure 7: δñ and δT̃ along the gradient, half-period fits, and their amplitude ratio."""
+    from analysis import theory
+
+    fig, ax = _new_axes(ax)
+    shear = analyse.shear_fit_of(frame)
+    _, profile = analyse.profiles_of(frame, shear, n_bins)
+    result = fits.fit_density_temperature_profiles(profile.centers, profile.delta_n,
+                                                   profile.delta_T, shear.k0, shear.phase.value)
+    coord_name = "y" if shear.gradient_axis == 1 else "x"
+    grid = np.linspace(0, frame.box_length, 400)
+    ax.errorbar(profile.centers, profile.delta_n, yerr=profile.delta_n_sem, fmt="o", color="C0",
+                markersize=4, label="δñ")
+    ax.errorbar(profile.centers, profile.delta_T, yerr=profile.delta_T_sem, fmt="s", color="C3",
+                markersize=4, label="δT̃")
+    ax.plot(grid, result.density.evaluate(grid), color="C0")
+    ax.plot(grid, result.temperature.evaluate(grid), color="C3")
+    ratio_theory = theory.density_temperature_ratio(phi, alpha)
+    a_n = result.density.cos_coefficient.value
+    ax.plot(grid, -ratio_theory * a_n * np.cos(2 * (shear.k0 * grid + shear.phase.value)),
+            **THEORY_STYLE, label=f"theory δT̃ = −{ratio_theory:.2f}·(fitted δñ)")
+    r = result.ratio
+    ax.set_title(f"τ = {frame.tau:g}: δT̃/δñ = {r.value:.2f} ± {r.sem:.2f} "
+                 f"(theory −{ratio_theory:.2f})")
+    ax.set_xlabel(f"{coord_name} (σ)")
+    ax.set_ylabel("relative deviation")
+    ax.set_xlim(0, frame.box_length)
+    ax.legend(loc="upper right")
+    return fig
+
+
+def plot_haff(timeseries, phi, alpha, haff_tau_max=analyse.HAFF_TAU_MAX, ax=None):
+    """E(t)/E0 versus t at early times against Haff's law (1 + γ0ω0t)^−2."""
+    from analysis import theory
+
+    fig, ax = _new_axes(ax)
+    tau, t, E = timeseries["tau"], timeseries["t"], timeseries["E"]
+    early = tau <= haff_tau_max
+    E0 = E[0]
+    omega0 = theory.collision_frequency(phi, T=analyse.T0)
+    g0 = theory.gamma0(alpha)
+    ax.plot(t[early], E[early] / E0, "o", markersize=3, color="C0", label="simulation E/E0")
+    grid = np.linspace(0, t[early].max(), 200)
+    ax.plot(grid, theory.haff_energy(grid, 1.0, omega0, g0), **THEORY_STYLE,
+            label=f"Haff (1 + γ0ω0t)⁻², γ0 = {g0:.4f}, ω0 = {omega0:.3f}")
+    ax.set_xlabel("t (σ (m/T0)^½)")
+    ax.set_ylabel("E(t)/E0")
+    ax.set_title(f"homogeneous cooling, τ ≤ {haff_tau_max:g}")
+    ax.legend(loc="upper right")
+    return fig
+
+
+def plot_shear_growth(frames, phi, alpha, growth_tau_max=analyse.GROWTH_TAU_MAX, ax=None):
+    """Measured early-time z⊥(k) against γ0 − D⊥k²; None when there are < 3 early dumps."""
+    from analysis import theory
+
+    early = [f for f in frames if f.tau <= growth_tau_max]
+    if len(early) < 3:
+        return None
+    k, amplitudes = analyse.transverse_mode_history(early, phi, alpha)
+    growth = fits.fit_growth_rates([f.tau for f in early], amplitudes, k)
+    fig, ax = _new_axes(ax)
+    ax.errorbar(k, growth.z, yerr=growth.z_sem, fmt="o", color="C0",
+                label=f"measured, τ ≤ {growth_tau_max:g}")
+    grid = np.linspace(0, 1.15 * theory.k_perp_star(phi, alpha), 200)
+    ax.plot(grid, theory.z_perp(grid, phi, alpha), **THEORY_STYLE,
+            label=f"γ0 − D⊥k², D⊥ = {theory.D_perp(phi):.3f} (Enskog)")
+    ax.plot(grid, theory.z_perp(grid, phi, alpha, D=theory.D_PERP_PAPER), color="0.5",
+            linestyle=":", label=f"D⊥ = {theory.D_PERP_PAPER} (paper)")
+    ax.plot(grid, growth.gamma0.value - growth.D_perp.value * grid**2, color="C0", alpha=0.6,
+            label=f"fit: γ0 = {growth.gamma0.value:.3f} ± {growth.gamma0.sem:.3f}, "
+                  f"D⊥ = {growth.D_perp.value:.2f} ± {growth.D_perp.sem:.2f}")
+    ax.axhline(0, color="0.3", linewidth=0.8)
+    ax.set_xlabel("k (1/σ)")
+    ax.set_ylabel("z⊥ (per collision)")
+    ax.set_title("growth rate of the shear modes")
+    ax.legend(loc="lower left")
+    return fig
+
+
+def make_run_figures(run_dir) -> dict:
+    """{name: matplotlib figure} of every per-run figure; a skipped figure maps to None."""
+    from analysis import reading
+
+    settings = reading.read_settings(run_dir)
+    timeseries = reading.read_timeseries(run_dir)
+    frames = reading.read_frames(run_dir)
+    N, phi, alpha = int(settings["N"]), float(settings["phi"]), float(settings["alpha"])
+    final = frames[-1]
+    figures = {
+        "fig3_snapshot": plot_snapshot(final),
+        "fig4_shear_profile": plot_shear_profile(final, N, phi, alpha),
+        "fig5_energy_temperature": plot_energy_temperature(timeseries, frames, N, phi, alpha),
+        "fig7_density_temperature": plot_density_temperature(final, phi, alpha),
+        "haff": plot_haff(timeseries, phi, alpha),
+        "shear_growth": plot_shear_growth(frames, phi, alpha),
+    }
+    if figures["shear_growth"] is None:
+        print(f"shear_growth: skipped (fewer than 3 dumps with τ <= {analyse.GROWTH_TAU_MAX:g})",
+              file=sys.stderr)
+    return figures
+
+
+def write_run_figures(run_dir, out_dir) -> list[Path]:
+    """Every per-run figure of one run folder into out_dir (PNG + PDF); returns the paths."""
+    written = []
+    for name, fig in make_run_figures(run_dir).items():
+        if fig is None:
+            continue
+        written.extend(save_figure(fig, Path(out_dir) / name))
+        plt.close(fig)
+    return written
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m analysis.figures.run_figures",
+                                     description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run_dir")
+    parser.add_argument("--out", required=True, help="folder for the PNG and PDF files")
+    args = parser.parse_args(argv)
+    for path in write_run_figures(args.run_dir, args.out):
+        print(path)
+
+
+if __name__ == "__main__":
+    main()

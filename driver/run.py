@@ -1,0 +1,422 @@
+"""The chunked run loop of the freely cooling gas: run, measure, record, dump, rescale, checkpoint.
+
+    run = CoolingRun(settings, out="results/ref_N400").compute()
+    run.status            # "complete", "interrupted" (stop_after_chunks) or "already complete"
+
+Each chunk runs the number of steps predicted (from the smoothed collision rate) to reach the
+next target in τ: the next record, the next dump or tau_end (or t_end in real time). Every chunk
+end writes one row of timeseries.csv, the dumps that are due, then rescales all velocities by the
+factor of the rescaling rule. Files (ARCHITECTURE.md): run.json, timeseries.csv,
+dumps/frames.csv, dumps/tau_<tau:08.2f>.dump (named by the target τ; the realised τ is in
+frames.csv), checkpoint/. Only rank 0 writes Python-side files.
+
+Resuming: the same command finds RUN/checkpoint/state.json, reads the restart file, truncates the
+tables to their length at that checkpoint and continues; on the same rank count the files end
+bitwise identical to an uninterrupted run (the same write_restart calls happen in both paths,
+atoms are never sorted, and the pair style's counters are re-based after the set-up).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+import sys
+import time
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+from driver.checkpoint import Checkpoint, read_json, write_json_atomic
+from driver.rescaling import CollisionRateModel, CompensatedSum, RescalingState, \
+    rescaling_factor
+from driver.settings import RunSettings
+
+TIMESERIES_COLUMNS = ("step", "t_sim", "t", "tau", "omega", "E", "lambda", "kappa",
+                      "collisions", "dissipated")
+FRAME_COLUMNS = ("file", "step", "tau", "t", "lambda", "E")
+KAPPA_MEAN_FROM_TAU = 1.0     # the realised-κ summary skips the start (few collisions, noisy)
+
+
+def dump_name(tau: float) -> str:
+    return f"tau_{tau:08.2f}.dump"
+
+
+def _g(x: float) -> str:
+    return format(float(x), ".17g")
+
+
+class CoolingRun:
+    """Runs (or resumes) one freely cooling gas into the folder `out`."""
+
+    def __init__(self, settings: RunSettings, out, comm=None, progress_seconds: float = 5.0,
+                 stop_after_chunks: int | None = None, plugin=None, progress_stream=None):
+        if comm is None:
+            from mpi4py import MPI
+            comm = MPI.COMM_WORLD
+        if stop_after_chunks is not None and stop_after_chunks < 1:
+            raise ValueError(f"stop_after_chunks must be >= 1 or None, got {stop_after_chunks!r}")
+        if not progress_seconds > 0:
+            raise ValueError(f"progress_seconds must be > 0, got {progress_seconds!r}")
+        self.settings = settings
+        self.out = Path(out)
+        self.comm = comm
+        self.is_root = comm.Get_rank() == 0
+        self.progress_seconds = float(progress_seconds)
+        self.stop_after_chunks = stop_after_chunks
+        self.plugin = plugin
+        self.progress_stream = progress_stream if progress_stream is not None else sys.stderr
+        self.status = None
+
+    # --- public -------------------------------------------------------------------------------
+    def compute(self) -> "CoolingRun":
+        wall0 = time.perf_counter()
+        previous = self._check_existing()
+        if previous is not None and previous.get("status") == "complete":
+            self.status = "already complete"
+            self._say(f"{self.out}: run already complete, nothing to do")
+            return self
+        self.checkpoint = Checkpoint(self.out / "checkpoint", self.comm)
+        state = self.checkpoint.load()
+        self._prepare_folder(resume=state is not None)
+        from driver.scene import CoolingGasScene
+        if state is None:
+            self._write_run_json("running")
+            self.scene = CoolingGasScene(self.settings, self.out / "log.lammps", self.comm,
+                                         plugin=self.plugin)
+            self._start_fresh()
+        else:
+            self.scene = CoolingGasScene(self.settings, self.out / "log.lammps", self.comm,
+                                         restart=self.checkpoint.restart_file(state),
+                                         plugin=self.plugin)
+            self._resume(state)
+            self._say(f"{self.out}: resumed at chunk {self.chunk}, tau = {self.tau:.4g}")
+        try:
+            self._loop(wall0)
+        finally:
+            self._close_tables()
+            self.scene.close()
+        return self
+
+    @property
+    def tau(self) -> float:
+        return 2.0 * self.collisions / self.settings.N
+
+    # --- set-up -------------------------------------------------------------------------------
+    def _check_existing(self) -> dict | None:
+        previous = None
+        if self.is_root:
+            previous = read_json(self.out / "run.json")
+        previous = self.comm.bcast(previous, root=0)
+        if previous is None:
+            return None
+        mine = self.settings.to_dict()
+        differs = {k: (previous.get(k), v) for k, v in mine.items() if previous.get(k) != v}
+        if differs:
+            text = ", ".join(f"{k}: {a!r} there, {b!r} here" for k, (a, b) in differs.items())
+            raise ValueError(f"{self.out} holds a run with other settings ({text}); "
+                             f"use another --out or delete it")
+        return previous
+
+    def _prepare_folder(self, resume: bool) -> None:
+        if self.is_root:
+            (self.out / "dumps").mkdir(parents=True, exist_ok=True)
+            if not resume:
+                for name in ("timeseries.csv", "dumps/frames.csv", "log.lammps"):
+                    (self.out / name).unlink(missing_ok=True)
+                for old in (self.out / "dumps").glob("tau_*.dump"):
+                    old.unlink()
+        self.comm.Barrier()
+
+    def _start_fresh(self) -> None:
+        s = self.settings
+        self.chunk = 0
+        self.collisions = 0
+        self.rescaling = RescalingState()
+        # the gas starts at T0; Enskog's rate there is the first estimate of the measured one
+        self.rate_model = CollisionRateModel(s.omega0 / math.sqrt(s.T0), s.smoothing_tau)
+        self.record_index = 1
+        self.dump_index = 0
+        # realised κ summary: t_c Σ Δτ / Σ Δt_sim (a ratio of sums: unbiased for short chunks)
+        self.kappa_tau = CompensatedSum()
+        self.kappa_time = CompensatedSum()
+        self.last_checkpoint_chunk = -1
+        self._open_tables(truncate_to=None)
+        self.energy_sim = self.scene.kinetic_energy()
+        self.energy = self.rescaling.real_energy(self.energy_sim)
+        self._write_row(step=0, omega=math.nan, kappa=math.nan)
+        self._write_due_dumps()
+        self._save_checkpoint()
+
+    def _resume(self, state: dict) -> None:
+        self.chunk = int(state["chunk"])
+        self.collisions = int(state["collisions"])
+        self.rescaling = RescalingState.from_state(state["rescaling"])
+        self.rate_model = CollisionRateModel(1.0, self.settings.smoothing_tau,
+                                             sums=state["rate_sums"])
+        self.energy_sim = float(state["energy_sim"])
+        self.record_index = int(state["record_index"])
+        self.dump_index = int(state["dump_index"])
+        self.kappa_tau = CompensatedSum.from_state(state["kappa_tau"])
+        self.kappa_time = CompensatedSum.from_state(state["kappa_time"])
+        self.energy = float(state["energy"])
+        self.last_checkpoint_chunk = self.chunk
+        if self.scene.step != int(state["step"]):
+            raise RuntimeError(f"restart file is at step {self.scene.step}, driver state at "
+                               f"{state['step']}: the checkpoint is inconsistent")
+        if int(state["ranks"]) != self.comm.Get_size():
+            self._say(f"warning: resuming on {self.comm.Get_size()} ranks a run checkpointed on "
+                      f"{state['ranks']}: results will not be bitwise those of one session")
+        self._open_tables(truncate_to=(state["timeseries_bytes"], state["frames_bytes"]))
+        self._setup_and_rebase()
+
+    def _setup_and_rebase(self) -> None:
+        # A new pair style counts the contacts of its first force evaluation even at a step
+        # already counted before the checkpoint; take the counters after that set-up as zero.
+        self.scene.setup()
+        self._counters_base = self.scene.counters()[:2]
+
+    # --- the loop -----------------------------------------------------------------------------
+    def _loop(self, wall0: float) -> None:
+        s = self.settings
+        self._progress_wall = time.perf_counter()
+        self._session = (time.perf_counter(), self.tau)
+        chunks_this_session = 0
+        while not self._finished():
+            self._run_chunk()
+            chunks_this_session += 1
+            if self.chunk % s.checkpoint_every == 0:
+                self._save_checkpoint()
+            self._progress()
+            if self.stop_after_chunks is not None and chunks_this_session >= self.stop_after_chunks:
+                self._flush_tables()
+                self.status = "interrupted"
+                self._say(f"{self.out}: stopped after {chunks_this_session} chunks "
+                          f"(stop_after_chunks), tau = {self.tau:.4g}")
+                return
+        if self.last_checkpoint_chunk != self.chunk:
+            self._save_checkpoint()
+        self._flush_tables()
+        self.status = "complete"
+        wall = time.perf_counter() - wall0
+        kappa_mean = (s.contact_time * self.kappa_tau.value / self.kappa_time.value
+                      if self.kappa_time.value > 0 else math.nan)
+        summary = {"tau_reached": self.tau, "t_reached": self.rescaling.time,
+                   "E_reached": self.energy, "lambda_reached": self.rescaling.lambda_,
+                   "steps": self.scene.step, "chunks": self.chunk,
+                   "kappa_realised_mean": kappa_mean, "wall_seconds_last_session": wall}
+        self.scene.log(f"driver: complete at tau = {self.tau:.6g}, realised kappa "
+                       f"(mean over tau > {KAPPA_MEAN_FROM_TAU}) = {kappa_mean:.6g}")
+        self._write_run_json("complete", summary)
+        self._say(f"{self.out}: complete, tau = {self.tau:.6g}, t = {self.rescaling.time:.6g}, "
+                  f"E = {self.energy:.4g}, realised kappa = {kappa_mean:.4g}, "
+                  f"wall {wall:.1f} s")
+
+    def _finished(self) -> bool:
+        s = self.settings
+        if s.tau_end is not None and self.tau >= s.tau_end - self._tolerance:
+            return True
+        if s.t_end is not None and self.rescaling.time >= s.t_end:
+            return True
+        return s.E_end is not None and self.energy <= s.E_end
+
+    @property
+    def _tolerance(self) -> float:
+        # τ moves in steps of 2/N: a target is reached within half a collision's worth
+        return 1.0 / self.settings.N
+
+    def _next_target_tau(self) -> tuple[float, bool]:
+        """The next τ to stop at, and whether it must be met closely (a dump or the end) or
+        only approximately (a record)."""
+        s = self.settings
+        target, exact = s.record_tau(self.record_index), False
+        if self.dump_index < len(s.dump_tau) and s.dump_tau[self.dump_index] <= target:
+            target, exact = s.dump_tau[self.dump_index], True
+        if s.tau_end is not None and s.tau_end <= target:
+            target, exact = s.tau_end, True
+        return target, exact
+
+    def _steps_for_next_chunk(self) -> int:
+        s = self.settings
+        target, exact = self._next_target_tau()
+        dtau = max(target - self.tau, self._tolerance)
+        expected = 0.5 * s.N * dtau          # collisions to go
+        if exact and expected > 2.0:
+            # the count fluctuates by ~sqrt(expected): stop two of those short, then close in
+            dtau -= 2.0 * math.sqrt(expected) * 2.0 / s.N
+        n = max(1, round(dtau / (self.rate_model.omega(self.energy_sim) * s.dt)))
+        if s.t_end is not None:
+            remaining = (s.t_end - self.rescaling.time) / self.rescaling.real_duration(s.dt)
+            n = max(1, min(n, math.ceil(remaining)))
+        return int(n)
+
+    def _run_chunk(self) -> None:
+        s = self.settings
+        n = self._steps_for_next_chunk()
+        lam = self.rescaling.lambda_
+        self.scene.run(n)
+        onsets, lost, _ = self.scene.counters()
+        new_collisions = int(round(onsets - self._counters_base[0]))
+        lost_sim = lost - self._counters_base[1]
+        self._counters_base = (onsets, lost)
+        self.collisions += new_collisions
+        self.rescaling.advance(n, s.dt, lost_sim, s.N)
+        dtau = 2.0 * new_collisions / s.N
+        dt_sim = n * s.dt
+        energy_sim = self.scene.kinetic_energy()
+        self.rate_model.update(dtau, dt_sim, self.energy_sim, energy_sim)
+        self.energy = self.rescaling.real_energy(energy_sim)
+        kappa = s.contact_time * dtau / dt_sim
+        if self.tau > KAPPA_MEAN_FROM_TAU:
+            self.kappa_tau.add(dtau)
+            self.kappa_time.add(dt_sim)
+        self._write_row(step=self.scene.step, omega=dtau / (lam * dt_sim), kappa=kappa)
+        while s.record_tau(self.record_index) <= self.tau + self._tolerance:
+            self.record_index += 1
+        self._write_due_dumps()
+        factor = rescaling_factor(s.rescale, omega_ref=s.omega_ref, T_ref=s.T_ref,
+                                  omega_sim=self.rate_model.omega(energy_sim),
+                                  energy_sim=energy_sim)
+        if factor != 1.0:
+            self.scene.scale_velocities(factor)
+            self.rescaling.rescale(factor)
+        self.energy_sim = energy_sim * factor * factor
+        self.chunk += 1
+        self._last_kappa = kappa
+
+    # --- outputs ------------------------------------------------------------------------------
+    def _open_tables(self, truncate_to) -> None:
+        self._tables = None
+        if not self.is_root:
+            return
+        paths = (self.out / "timeseries.csv", self.out / "dumps" / "frames.csv")
+        headers = (TIMESERIES_COLUMNS, FRAME_COLUMNS)
+        tables = []
+        for i, (path, header) in enumerate(zip(paths, headers)):
+            if truncate_to is None:
+                f = open(path, "w")
+                f.write(",".join(header) + "\n")
+            else:
+                with open(path, "r+b") as raw:
+                    raw.truncate(int(truncate_to[i]))
+                f = open(path, "a")
+            tables.append(f)
+        self._tables = tables
+
+    def _flush_tables(self) -> None:
+        if self._tables:
+            for f in self._tables:
+                f.flush()
+                os.fsync(f.fileno())
+
+    def _close_tables(self) -> None:
+        if self._tables:
+            for f in self._tables:
+                f.close()
+            self._tables = None
+
+    def _table_sizes(self) -> tuple[int, int]:
+        if not self._tables:
+            return (0, 0)
+        self._flush_tables()
+        return tuple(f.tell() for f in self._tables)
+
+    def _write_row(self, step: int, omega: float, kappa: float) -> None:
+        if not self.is_root:
+            return
+        s, r = self.settings, self.rescaling
+        row = (str(step), _g(step * s.dt), _g(r.time), _g(self.tau), _g(omega), _g(self.energy),
+               _g(r.lambda_), _g(kappa), str(self.collisions), _g(r.dissipated))
+        self._tables[0].write(",".join(row) + "\n")
+
+    def _write_due_dumps(self) -> None:
+        dumps = self.settings.dump_tau
+        while self.dump_index < len(dumps) and self.tau >= dumps[self.dump_index] - self._tolerance:
+            self._write_dump(dumps[self.dump_index])
+            self.dump_index += 1
+
+    def _write_dump(self, target_tau: float) -> None:
+        x, v = self.scene.gather()       # collective
+        if not self.is_root:
+            return
+        s, r = self.settings, self.rescaling
+        v = v * r.real_velocity_factor()
+        name = dump_name(target_tau)
+        path = self.out / "dumps" / name
+        tmp = path.with_name(name + ".tmp")
+        L = _g(s.box_length)
+        ids = np.arange(1, s.N + 1)
+        with open(tmp, "w") as f:
+            f.write(f"ITEM: TIMESTEP\n{self.scene.step}\nITEM: NUMBER OF ATOMS\n{s.N}\n"
+                    f"ITEM: BOX BOUNDS pp pp pp\n0 {L}\n0 {L}\n-0.5 0.5\n"
+                    f"ITEM: ATOMS id type x y z vx vy vz\n")
+            data = np.column_stack([ids, np.ones(s.N), x, v])
+            np.savetxt(f, data, fmt=["%d", "%d"] + ["%.17g"] * 6)
+        os.replace(tmp, path)
+        row = (name, str(self.scene.step), _g(self.tau), _g(r.time), _g(r.lambda_),
+               _g(self.energy))
+        self._tables[1].write(",".join(row) + "\n")
+
+    def _state(self) -> dict:
+        sizes = self._table_sizes()
+        sizes = self.comm.bcast(sizes, root=0)
+        return {"chunk": self.chunk, "step": self.scene.step, "collisions": self.collisions,
+                "rescaling": self.rescaling.state(), "rate_sums": self.rate_model.state(),
+                "energy_sim": self.energy_sim,
+                "record_index": self.record_index, "dump_index": self.dump_index,
+                "kappa_tau": self.kappa_tau.state(), "kappa_time": self.kappa_time.state(),
+                "energy": self.energy, "timeseries_bytes": sizes[0], "frames_bytes": sizes[1],
+                "ranks": self.comm.Get_size(), "tau": self.tau, "t": self.rescaling.time}
+
+    def _save_checkpoint(self) -> None:
+        self.checkpoint.save(self.scene, self._state())
+        self.last_checkpoint_chunk = self.chunk
+        # Leave LAMMPS as a resumed run finds it: a new pair style, counters re-based after a
+        # set-up. Per-chunk differences of the cumulative dashpot loss then round the same way.
+        self.scene.renew_pair_style()
+        self._setup_and_rebase()
+
+    def _write_run_json(self, status: str, summary: dict | None = None) -> None:
+        if not self.is_root:
+            return
+        s = self.settings
+        data = {**s.to_dict(), **s.derived(), "status": status, "ranks": self.comm.Get_size(), "versions": _versions()}
+        if summary:
+            data.update(summary)
+        write_json_atomic(self.out / "run.json", data)
+
+    # --- progress -----------------------------------------------------------------------------
+    def _say(self, text: str) -> None:
+        if self.is_root:
+            print(text, file=self.progress_stream, flush=True)
+
+    def _progress(self) -> None:
+        now = time.perf_counter()
+        # rank 0's clock decides, so that every rank issues the same LAMMPS commands
+        if not self.comm.bcast(now - self._progress_wall >= self.progress_seconds, root=0):
+            return
+        self._progress_wall = now
+        s, r = self.settings, self.rescaling
+        wall0, tau0 = self._session
+        rate = (self.tau - tau0) / max(now - wall0, 1e-9)
+        eta = ""
+        if s.tau_end is not None and rate > 0:
+            eta = f", ETA {(s.tau_end - self.tau) / rate:.0f} s"
+        kappa = getattr(self, "_last_kappa", math.nan)
+        line = (f"tau {self.tau:.2f}, t {r.time:.4g}, E_real {self.energy:.3e}, "
+                f"lambda {r.lambda_:.4g}, kappa {kappa:.4f} (set {s.kappa}), "
+                f"step {self.scene.step}{eta}")
+        self.scene.log(f"driver: {line}")
+        self._say(f"[driver] {line}")
+        self._flush_tables()
+
+
+def _versions() -> dict:
+    out = {"python": platform.python_version()}
+    for package in ("lammps", "numpy", "mpi4py", "scipy"):
+        try:
+            out[package] = metadata.version(package)
+        except metadata.PackageNotFoundError:
+            out[package] = None
+    return out

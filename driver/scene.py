@@ -1,0 +1,152 @@
+"""The freely cooling scene in LAMMPS: lammps_inputs/in.cooling_gas plus the disks from Python.
+
+`CoolingGasScene` owns one LAMMPS instance (on every rank of `comm`) and offers what the run loop
+needs: run n steps, read the pair style's counters, measure and rescale the (sim) velocities,
+gather the particles for a dump, write a restart file. Every method is collective: call it on
+all ranks.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from driver.initial_state import InitialState
+from driver.settings import RunSettings
+
+SCRIPT = Path(__file__).resolve().parent.parent / "lammps_inputs" / "in.cooling_gas"
+
+
+def find_plugin() -> Path:
+    """The ihs/disk plugin ($IHS_PLUGIN or build/plugin/ihsdiskplugin.so; clear error if absent)."""
+    from driver.plugin import plugin_path
+    return Path(plugin_path())
+
+
+def _lammps_number(x: float) -> str:
+    return repr(float(x))      # shortest text that reads back to the same double
+
+
+class CoolingGasScene:
+    """One LAMMPS instance holding the cooling gas of `settings`.
+
+    restart=None builds a new state (InitialState from the seed, made on rank 0 and broadcast);
+    otherwise the state is read from the restart file. The LAMMPS log goes to `log_path`
+    (appended to when resuming).
+    """
+
+    def __init__(self, settings: RunSettings, log_path: Path, comm, restart: Path | None = None,
+                 plugin: Path | None = None):
+        from mpi4py import MPI  # noqa: F401  (must precede the lammps import: libmpi)
+        from lammps import lammps
+
+        self.settings = settings
+        self.comm = comm
+        plugin = Path(plugin) if plugin is not None else find_plugin()
+        variables = {
+            "plugin": str(plugin), "L": _lammps_number(settings.box_length),
+            "alpha": _lammps_number(settings.alpha), "tc": _lammps_number(settings.contact_time),
+            "sigma": _lammps_number(settings.diameter), "dt": _lammps_number(settings.dt),
+            "skin": _lammps_number(settings.skin), "resume": "0" if restart is None else "1",
+            "restart": str(restart) if restart is not None else "none",
+            "calibrate": "yes" if settings.calibrate else "no",
+        }
+        cmdargs = ["-screen", "none", "-nocite"]
+        cmdargs += ["-log", "none"] if restart is not None else ["-log", str(log_path)]
+        for name, value in variables.items():
+            cmdargs += ["-var", name, value]
+        self.lmp = lammps(comm=comm, cmdargs=cmdargs)
+        if restart is not None:
+            self.lmp.command(f"log {log_path} append")
+        self.lmp.file(str(SCRIPT))
+        if restart is None:
+            self._create_atoms()
+        natoms = int(self.lmp.get_natoms())
+        if natoms != settings.N:
+            raise RuntimeError(f"LAMMPS holds {natoms} atoms, expected N = {settings.N}")
+
+    def _create_atoms(self) -> None:
+        s = self.settings
+        state = None
+        if self.comm.Get_rank() == 0:
+            state = InitialState(s.N, s.phi, s.seed).compute()
+            state = (state.positions, state.velocities)
+        positions, velocities = self.comm.bcast(state, root=0)
+        x = np.zeros((s.N, 3))
+        x[:, :2] = positions
+        v = np.zeros((s.N, 3))
+        v[:, :2] = velocities
+        ids = np.arange(1, s.N + 1)
+        # every rank passes the full list; each keeps the atoms inside its sub-domain
+        self.lmp.create_atoms(s.N, ids.tolist(), [1] * s.N, x.ravel().tolist(),
+                              v.ravel().tolist())
+
+    # --- running ------------------------------------------------------------------------------
+    def run(self, n_steps: int) -> None:
+        # "pre yes": rescaled velocities change the dashpot forces, so the set-up recomputes
+        # them (the pair style does not count that repeated step twice); "post no": no timing
+        self.lmp.command(f"run {int(n_steps)} pre yes post no")
+
+    def renew_pair_style(self) -> None:
+        """Replace the pair style by a fresh instance (counters at zero), as reading a restart
+        file does; the lines are those of in.cooling_gas."""
+        self.lmp.commands_list([
+            "pair_style none",
+            "pair_style ihs/disk calibrate ${calibrate}",
+            "pair_coeff * * restitution ${alpha} contact_time ${tc} diameter ${sigma}",
+        ])
+
+    def setup(self) -> None:
+        """Force evaluation at the current step without moving (after creating or reading)."""
+        self.lmp.command("run 0 pre yes post no")
+
+    @property
+    def step(self) -> int:
+        return int(self.lmp.extract_global("ntimestep"))
+
+    def counters(self) -> tuple[float, float, float]:
+        """(contact onsets, dashpot loss in sim units, pairs in contact): cumulative since the
+        pair style was created (the first two), summed over ranks."""
+        from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
+        values = self.lmp.numpy.extract_compute("cp", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)
+        return float(values[0]), float(values[1]), float(values[2])
+
+    def _local_velocities(self) -> np.ndarray:
+        nlocal = int(self.lmp.extract_global("nlocal"))
+        return self.lmp.numpy.extract_atom("v")[:nlocal]
+
+    def kinetic_energy(self) -> float:
+        """Kinetic energy per particle of the sim velocities, (1/N) sum 1/2 v^2 (flow included)."""
+        v = self._local_velocities()[:, :2]
+        local = 0.5 * float(np.sum(v * v))
+        total = self.comm.allreduce(local)
+        # one value for every rank (the same decisions everywhere)
+        return self.comm.bcast(total / self.settings.N, root=0)
+
+    def scale_velocities(self, s: float) -> None:
+        """v -> s v for every atom (local atoms on each rank; ghosts follow at the next run)."""
+        self._local_velocities()[:] *= s
+
+    def gather(self) -> tuple[np.ndarray, np.ndarray]:
+        """(positions wrapped into [0, L), sim velocities), (N, 3) each, ordered by atom id."""
+        N, L = self.settings.N, self.settings.box_length
+        x = np.array(self.lmp.gather_atoms("x", 1, 3), dtype=float).reshape(N, 3)
+        v = np.array(self.lmp.gather_atoms("v", 1, 3), dtype=float).reshape(N, 3)
+        xy = np.mod(x[:, :2], L)
+        xy[xy >= L] = 0.0      # np.mod rounds -1e-17 up to L
+        x[:, :2] = xy
+        return x, v
+
+    def write_restart(self, path: Path) -> None:
+        self.lmp.command(f"write_restart {path}")
+
+    def log(self, text: str) -> None:
+        """A line in log.lammps (print with LAMMPS quoting rules: no double quotes in text)."""
+        self.lmp.command(f'print "{text}" screen no')
+
+    def version(self) -> int:
+        return int(self.lmp.version())
+
+    def close(self) -> None:
+        self.lmp.close()

@@ -1,0 +1,184 @@
+"""Settings of one freely cooling run: defaults, validation, derived quantities, record spacing.
+
+Every default lives here (the CLI and the workflow read them from `RunSettings`). Validation runs
+in __post_init__, before any compute, and names the parameter, its allowed range and why.
+
+Derived (properties): L = box_length(N, phi); ω_ref = Enskog collision frequency at T_ref;
+t_c = kappa / ω_ref (so kappa is the contact fraction t_c·ω at T_ref); dt = t_c / n_c; the spring
+stiffness and dashpot damping the plugin derives from (alpha, t_c) for a pair of unit masses.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+
+from driver.initial_state import DIAMETER, T0, check_packing, max_packing_fraction
+from driver.rescaling import RESCALE_RULES
+
+from analysis.theory import box_length, collision_frequency
+
+MIN_STEPS_PER_CONTACT = 5      # the plugin refuses fewer; restitution error of Verlet ~4% there
+MAX_KAPPA = 0.5                # beyond this disks touch half the time: nothing like hard disks
+EFFECTIVE_MASS = 0.5           # m_i m_j / (m_i + m_j) for unit masses
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    N: int = 400
+    phi: float = 0.4
+    alpha: float = 0.85
+    seed: int = 1
+    kappa: float = 0.02               # contact fraction t_c·ω at T_ref (IHS limit: kappa -> 0)
+    steps_per_contact: int = 20       # n_c = t_c / dt
+    T_ref: float = 1.0                # the temperature the rescaling holds the simulation near
+    tau_end: float | None = 600.0     # stop at this many collisions per particle ...
+    t_end: float | None = None        # ... or at this real time ...
+    E_end: float | None = None        # ... or once the real energy per particle is below this
+    dump_tau: tuple = ()              # dump the particles at these τ
+    chunk_tau: float = 0.25           # Δτ between rescalings (and the late record spacing)
+    record_tau_first: float = 0.01    # first record after τ = 0; then log spaced ...
+    records_per_decade: int = 10      # ... until the spacing reaches chunk_tau
+    rescale: str = "omega"            # rule for the rescaling factor (driver/rescaling.py)
+    smoothing_tau: float = 2.0        # Δτ over which the measured collision rate is smoothed
+    checkpoint_every: int = 200       # chunks between checkpoints
+    skin: float = 0.25                # neighbour-list skin (σ)
+    calibrate: bool = False           # pair style calibrates the dashpot to the discrete step
+
+    def __post_init__(self):
+        _validate(self)
+        object.__setattr__(self, "dump_tau", tuple(sorted(float(x) for x in self.dump_tau)))
+
+    # --- derived quantities -------------------------------------------------------------------
+    @property
+    def diameter(self) -> float:
+        return DIAMETER
+
+    @property
+    def T0(self) -> float:
+        return T0
+
+    @property
+    def box_length(self) -> float:
+        return float(box_length(self.N, self.phi, DIAMETER))
+
+    @property
+    def omega_ref(self) -> float:
+        """Enskog collision frequency at T_ref (per unit sim time)."""
+        return float(collision_frequency(self.phi, self.T_ref, DIAMETER))
+
+    @property
+    def omega0(self) -> float:
+        """Enskog collision frequency at the initial temperature T0."""
+        return float(collision_frequency(self.phi, T0, DIAMETER))
+
+    @property
+    def contact_time(self) -> float:
+        return self.kappa / self.omega_ref
+
+    @property
+    def dt(self) -> float:
+        return self.contact_time / self.steps_per_contact
+
+    @property
+    def stiffness(self) -> float:
+        """Spring constant for unit masses; contact ends when the overlap returns to zero.
+        (The damping is that of the continuous contact; with calibrate the plugin adjusts it
+        to the time step and reports its value in log.lammps.)"""
+        log_a = math.log(self.alpha)
+        return EFFECTIVE_MASS * (math.pi ** 2 + log_a ** 2) / self.contact_time ** 2
+
+    @property
+    def damping(self) -> float:
+        return -2.0 * EFFECTIVE_MASS * math.log(self.alpha) / self.contact_time
+
+    def record_tau(self, index: int) -> float:
+        """τ of record `index` (>= 1; record 0 is τ = 0): log spaced from record_tau_first
+        until consecutive records are chunk_tau apart, then evenly chunk_tau apart."""
+        ratio = 10.0 ** (1.0 / self.records_per_decade)
+        # last log-spaced index whose next spacing is still below chunk_tau
+        switch = max(0, math.ceil(math.log(self.chunk_tau / (self.record_tau_first * (ratio - 1.0)))
+                                  / math.log(ratio)))
+        if index - 1 <= switch:
+            return self.record_tau_first * ratio ** (index - 1)
+        return self.record_tau_first * ratio ** switch + (index - 1 - switch) * self.chunk_tau
+
+    def derived(self) -> dict:
+        return {"L": self.box_length, "omega_ref": self.omega_ref, "omega0": self.omega0,
+                "contact_time": self.contact_time, "dt": self.dt, "stiffness": self.stiffness,
+                "damping": self.damping, "T0": T0, "diameter": DIAMETER,
+                "phi_max": max_packing_fraction(self.N)}
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["dump_tau"] = list(self.dump_tau)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "RunSettings":
+        names = {f.name for f in fields(cls)}
+        return cls(**{k: (tuple(v) if k == "dump_tau" else v) for k, v in d.items() if k in names})
+
+
+def _is_int(x) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool)
+
+
+def _is_real(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def _validate(s: RunSettings) -> None:
+    check_packing(s.N, s.phi)
+    if not (_is_real(s.alpha) and 0.0 < s.alpha <= 1.0):
+        raise ValueError(f"alpha must be in (0, 1] (coefficient of normal restitution), "
+                         f"got {s.alpha!r}")
+    if not (_is_int(s.seed) and s.seed >= 0):
+        raise ValueError(f"seed must be an integer >= 0, got {s.seed!r}")
+    if not (_is_real(s.kappa) and 0.0 < s.kappa <= MAX_KAPPA):
+        raise ValueError(f"kappa must be in (0, {MAX_KAPPA}] (contact time over mean free time; "
+                         f"hard disks are kappa -> 0, above {MAX_KAPPA} disks touch half the "
+                         f"time), got {s.kappa!r}")
+    if not (_is_int(s.steps_per_contact) and s.steps_per_contact >= MIN_STEPS_PER_CONTACT):
+        raise ValueError(f"steps_per_contact must be an integer >= {MIN_STEPS_PER_CONTACT} "
+                         f"(velocity Verlet misses the restitution by ~4% at 5 steps per contact "
+                         f"and the pair style refuses fewer), got {s.steps_per_contact!r}")
+    if not (_is_real(s.T_ref) and s.T_ref > 0.0):
+        raise ValueError(f"T_ref must be a finite temperature > 0, got {s.T_ref!r}")
+    for name in ("tau_end", "t_end", "E_end"):
+        value = getattr(s, name)
+        if value is not None and not (_is_real(value) and value > 0.0):
+            raise ValueError(f"{name} must be a finite number > 0 or None, got {value!r}")
+    if s.tau_end is None and s.t_end is None and s.E_end is None:
+        raise ValueError("give at least one stop criterion: tau_end, t_end or E_end")
+    if s.E_end is not None and s.E_end >= T0:
+        raise ValueError(f"E_end must be in (0, {T0}) (the initial energy per particle is T0), "
+                         f"got {s.E_end!r}")
+    for x in s.dump_tau:
+        if not (_is_real(x) and x >= 0.0):
+            raise ValueError(f"dump_tau entries must be finite and >= 0, got {x!r}")
+        if s.tau_end is not None and x > s.tau_end:
+            raise ValueError(f"dump_tau entries must be in [0, tau_end = {s.tau_end}] "
+                             f"(a dump after the end is never written), got {x!r}")
+    if not (_is_real(s.chunk_tau) and 0.0 < s.chunk_tau <= 10.0):
+        raise ValueError(f"chunk_tau must be in (0, 10] (collisions per particle between "
+                         f"rescalings; the gas cools by exp(-2 gamma0 chunk_tau) in between), "
+                         f"got {s.chunk_tau!r}")
+    if not (_is_real(s.record_tau_first) and 0.0 < s.record_tau_first <= s.chunk_tau):
+        raise ValueError(f"record_tau_first must be in (0, chunk_tau = {s.chunk_tau}], "
+                         f"got {s.record_tau_first!r}")
+    if not (_is_int(s.records_per_decade) and 1 <= s.records_per_decade <= 1000):
+        raise ValueError(f"records_per_decade must be an integer in [1, 1000], "
+                         f"got {s.records_per_decade!r}")
+    if s.rescale not in RESCALE_RULES:
+        raise ValueError(f"rescale must be one of {RESCALE_RULES}, got {s.rescale!r}")
+    if not (_is_real(s.smoothing_tau) and s.smoothing_tau > 0.0):
+        raise ValueError(f"smoothing_tau must be > 0 (collisions per particle), "
+                         f"got {s.smoothing_tau!r}")
+    if not (_is_int(s.checkpoint_every) and s.checkpoint_every >= 1):
+        raise ValueError(f"checkpoint_every must be an integer >= 1 (chunks), "
+                         f"got {s.checkpoint_every!r}")
+    if not isinstance(s.calibrate, bool):
+        raise ValueError(f"calibrate must be True or False, got {s.calibrate!r}")
+    if not (_is_real(s.skin) and 0.05 <= s.skin <= 2.0):
+        raise ValueError(f"skin must be in [0.05, 2] (neighbour skin in sigma), got {s.skin!r}")

@@ -1,0 +1,256 @@
+"""Tests of analysis/analyse.py on a synthetic run folder that follows the theory's laws.
+
+`write_theory_run(path)` (also used by tests/test_report.py and tests/test_run_figures.py)
+writes a run folder in the ARCHITECTURE.md formats for N = 400, φ = 0.4, α = 0.85:
+* timeseries.csv to τ = 600: d ln T̄/dτ switches smoothly from −2γ0 (Haff) to −2x (shear
+  state) around τ = 80, E/T̄ from 1 to the theory's dγ0/(2x), dτ/dt = ω0 (T̄/T0)^½ integrated
+  through a random collision clock (exponential waits, records at whole collisions),
+  0.3 % multiplicative noise on E;
+* early dumps (τ = 1 … 20) with transverse modes at k0, √2 k0, 2k0 growing at the theory's
+  z⊥(k) = γ0 − D⊥k² over Maxwellian noise;
+* late dumps (τ = 200, 250, … 600) in the shear state ê_x A0 v̄0 cos(k0 y + θ), with a planted
+  half-period density modulation δñ = ε cos 2(k0y + θ) and δT̃ = −ratio·ε cos 2(k0y + θ).
+Every check is "within 3 standard errors of the planted (= theory) value" unless stated.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from analysis import analyse, theory
+
+N, PHI, ALPHA, THETA, EPSILON = 400, 0.4, 0.85, 0.7, 0.15
+EARLY_TAU = tuple(float(t) for t in range(1, 21))  # every collision: 8 blocks of 2–3 dumps
+LATE_TAU = tuple(float(t) for t in range(200, 601, 50))  # 9 dumps: 8 blocks
+INITIAL_MODE_AMPLITUDE = 0.3  # ũ of each planted early mode at τ = 0
+HEADER = "step,t_sim,t,tau,omega,E,lambda,kappa,collisions,dissipated"
+PLANTED = "planted_late_state.json"  # per late dump: the planted T̄, A/v̄0, E/T̄ (test truth)
+
+
+def _write_dump(path, step, L, positions, velocities):
+    lines = ["ITEM: TIMESTEP", str(step), "ITEM: NUMBER OF ATOMS", str(len(positions)),
+             "ITEM: BOX BOUNDS pp pp pp", f"0 {L:.17g}", f"0 {L:.17g}", "-0.5 0.5",
+             "ITEM: ATOMS id type x y z vx vy vz"]
+    lines += [f"{i + 1} 1 {r[0]:.17g} {r[1]:.17g} 0 {v[0]:.17g} {v[1]:.17g} 0"
+              for i, (r, v) in enumerate(zip(positions, velocities))]
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def _smooth_step(tau, centre=80.0, width=12.0):
+    return 0.5 * (1.0 + np.tanh((tau - centre) / width))
+
+
+def _history(tau_fine):
+    """ln T̄, E/T̄ and t on a fine τ grid, from the theory's rates."""
+    g0 = theory.gamma0(ALPHA)
+    rate_late = theory.temperature_decay_rate(N, PHI, ALPHA)
+    E_over_T_late = theory.energy_over_temperature(N, PHI, ALPHA)
+    s = _smooth_step(tau_fine)
+    dlnT = -(2 * g0 * (1 - s) + rate_late * s)
+    lnT = np.concatenate([[0.0], np.cumsum(0.5 * (dlnT[1:] + dlnT[:-1]) * np.diff(tau_fine))])
+    omega0 = theory.collision_frequency(PHI, T=1.0)
+    inv_omega = 1.0 / (omega0 * np.exp(0.5 * lnT))
+    t = np.concatenate([[0.0], np.cumsum(0.5 * (inv_omega[1:] + inv_omega[:-1])
+                                         * np.diff(tau_fine))])
+    return lnT, 1.0 + (E_over_T_late - 1.0) * s, t
+
+
+def _stratified_y(rng, L, k0, theta, epsilon, n):
+    """y from the density 1 + ε cos 2(k0y+θ), stratified so strip counts carry ~no noise."""
+    grid = np.linspace(0.0, L, 20001)
+    density = 1.0 + epsilon * np.cos(2 * (k0 * grid + theta))
+    cdf = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * np.diff(grid))])
+    cdf /= cdf[-1]
+    quantiles = (np.arange(n) + rng.uniform(size=n)) / n
+    return np.interp(quantiles, cdf, grid)
+
+
+def write_theory_run(path, seed=3):
+    rng = np.random.default_rng(seed)
+    path = Path(path)
+    (path / "dumps").mkdir(parents=True, exist_ok=True)
+    L = theory.box_length(N, PHI)
+    k0 = theory.k0(N, PHI)
+    (path / "run.json").write_text(json.dumps(
+        {"N": N, "phi": PHI, "alpha": ALPHA, "seed": seed, "L": L, "tau_end": 600.0,
+         "status": "complete"}))
+
+    tau_fine = np.linspace(0.0, 600.0, 300001)
+    lnT_fine, ratio_fine, t_fine = _history(tau_fine)
+    tau_rec = np.unique(np.concatenate([[0.0], np.geomspace(0.01, 5.0, 40),
+                                        np.arange(5.0, 600.0 + 1e-9, 2.0)]))
+    counts = np.unique(np.round(tau_rec * N / 2).astype(int))  # records at whole collisions
+    tau_rec = 2.0 * counts / N
+    lnT = np.interp(tau_rec, tau_fine, lnT_fine)
+    # the collision clock: the wait before collision c is exponential with mean 2/(N ω(τ_c)),
+    # ω = ω0 (T̄/T0)^½ (energy is lost per collision, so the rate depends on the count)
+    tau_c = 2.0 * np.arange(counts[-1]) / N
+    omega_c = theory.collision_frequency(PHI) * np.exp(0.5 * np.interp(tau_c, tau_fine, lnT_fine))
+    event_t = np.concatenate([[0.0], np.cumsum(rng.exponential(size=tau_c.size) * 2.0
+                                               / (N * omega_c))])
+    t = event_t[counts]
+    E = np.exp(lnT) * np.interp(tau_rec, tau_fine, ratio_fine)
+    E[1:] *= np.exp(rng.normal(scale=0.003, size=E.size - 1))
+    omega = np.concatenate([[theory.collision_frequency(PHI)],
+                            np.diff(tau_rec) / np.diff(t)])
+    rows = [HEADER] + [
+        f"{i},{t[i]:.17g},{t[i]:.17g},{tau_rec[i]:.17g},{omega[i]:.17g},{E[i]:.17g},1,0.01,"
+        f"{tau_rec[i] * N / 2:.17g},{1 - E[i]:.17g}" for i in range(tau_rec.size)]
+    (path / "timeseries.csv").write_text("\n".join(rows) + "\n")
+
+    table = ["file,step,tau,t,lambda,E"]
+    truth = []
+    planted = {"k": [], "z": []}
+    early_modes = [  # (mode numbers k/k0, unit flow direction ⟂ k)
+        (np.array([0.0, 1.0]), np.array([1.0, 0.0])),
+        (np.array([1.0, 1.0]), np.array([1.0, -1.0]) / np.sqrt(2)),
+        (np.array([0.0, 2.0]), np.array([1.0, 0.0])),
+    ]
+    for n_vec, _ in early_modes:
+        k = k0 * np.linalg.norm(n_vec)
+        planted["k"].append(k)
+        planted["z"].append(theory.z_perp(k, PHI, ALPHA))
+    for step, tau_k in enumerate(EARLY_TAU + LATE_TAU, start=1):
+        T = float(np.exp(np.interp(tau_k, tau_fine, lnT_fine)))
+        v0 = np.sqrt(2 * T)
+        if tau_k in EARLY_TAU:
+            positions = rng.uniform(0.0, L, size=(N, 2))
+            velocities = rng.normal(scale=np.sqrt(T), size=(N, 2))
+            for (n_vec, direction), z in zip(early_modes, planted["z"]):
+                a = INITIAL_MODE_AMPLITUDE * np.exp(z * tau_k)
+                velocities += np.outer(a * v0 * np.cos(k0 * positions @ n_vec), direction)
+        else:
+            positions = np.column_stack([rng.uniform(0.0, L, N),
+                                         _stratified_y(rng, L, k0, THETA, EPSILON, N)])
+            arg = 2 * (k0 * positions[:, 1] + THETA)
+            local_T = T * (1 - theory.density_temperature_ratio(PHI, ALPHA) * EPSILON
+                           * np.cos(arg))
+            velocities = rng.normal(size=(N, 2)) * np.sqrt(local_T)[:, None]
+            A = theory.shear_amplitude(N, PHI, ALPHA) * v0
+            flow = A * np.cos(k0 * positions[:, 1] + THETA)
+            velocities[:, 0] += flow
+            # planted truth of this dump: the particles' mean thermal T and flow energy
+            truth.append({"tau": tau_k, "T": float(local_T.mean()),
+                          "A_over_v0": float(A / np.sqrt(2 * local_T.mean())),
+                          "E_over_T": float(1 + 0.5 * np.mean(flow**2) / local_T.mean())})
+        velocities -= velocities.mean(axis=0)
+        name = f"tau_{tau_k:08.2f}.dump"
+        _write_dump(path / "dumps" / name, step, L, positions, velocities)
+        E_k = 0.5 * np.mean(np.sum(velocities**2, axis=1))
+        t_k = float(np.interp(tau_k, tau_rec, t))
+        table.append(f"{name},{step},{tau_k:.17g},{t_k:.17g},1,{E_k:.17g}")
+    (path / "dumps" / "frames.csv").write_text("\n".join(table) + "\n")
+    (path / PLANTED).write_text(json.dumps(truth))
+    return path
+
+
+@pytest.fixture(scope="module")
+def analysed(tmp_path_factory):
+    run = write_theory_run(tmp_path_factory.mktemp("theory_run"))
+    return run, analyse.analyse_run(run, growth_tau_max=20.0)
+
+
+def within(item, reference, n_sigma=3.0):
+    return abs(item["value"] - reference) < n_sigma * item["sem"]
+
+
+def test_every_group_measured(analysed):
+    _, result = analysed
+    assert result["skipped"] == {}
+    for key in ("shear_amplitude_over_v0", "E_over_T", "shear_amplitude_over_v0_late",
+                "E_over_T_late", "T_e_fit", "T_e_from_omega", "t_e", "B",
+                "dT_dn_ratio", "T_bar", "E", "v0", "gamma0_haff", "omega0", "gamma0_growth",
+                "D_perp_growth"):
+        item = result[key]
+        assert analyse.is_entry(item), key
+        assert set(item) >= {"value", "sem", "window", "theory"}, key
+
+
+def test_final_shear_state(analysed):
+    run, result = analysed
+    assert result["shear_flow_axis"]["value"] == "x"
+    a = result["shear_amplitude_over_v0"]
+    assert within(result["shear_phase"], THETA)
+    # planted truth of the late dumps (the synthetic density/temperature modulation shifts the
+    # particle-mean T̄ and flow energy slightly away from A0 and 1 + A0²/2: use the exact values)
+    truth = json.loads((run / PLANTED).read_text())
+    assert within(a, truth[-1]["A_over_v0"])
+    assert within(result["E_over_T"], truth[-1]["E_over_T"])
+    # the late-dump averages (9 dumps, 8 degrees of freedom: Student-t 99.7 %)
+    n_sigma = stats.t.ppf(1 - 0.0015, df=8)
+    assert within(result["shear_amplitude_over_v0_late"],
+                  np.mean([d["A_over_v0"] for d in truth]), n_sigma)
+    assert within(result["E_over_T_late"], np.mean([d["E_over_T"] for d in truth]), n_sigma)
+    T_final = result["T_bar"]
+    assert T_final["value"] > 0 and result["v0"]["value"] == pytest.approx(
+        np.sqrt(2 * T_final["value"]))
+
+
+def test_late_time_laws(analysed):
+    # fits through 8 block means have 6 degrees of freedom: Student-t 99.7 % quantile
+    _, result = analysed
+    n_sigma = stats.t.ppf(1 - 0.0015, df=6)
+    rate = theory.temperature_decay_rate(N, PHI, ALPHA)
+    assert within(result["T_decay_rate"], rate, n_sigma)
+    assert within(result["T_decay_rate_from_omega"], rate, n_sigma)
+    # T_e from ω(t) and from T̄(τ) agree within their combined errors
+    a, b = result["T_e_fit"], result["T_e_from_omega"]
+    assert abs(a["value"] - b["value"]) < n_sigma * np.hypot(a["sem"], b["sem"])
+    # the planted history has the theory's late rate and E/T̄, so B is the theory's B. The
+    # block-mean sem omits the random clock: t is a sum of waits growing as e^{rτ/2}, whose span
+    # has relative error 1/sqrt(N_eff), N_eff = (Σm)²/Σm² ≈ N/(r/2) collisions, and B ∝ 1/s²
+    # doubles it. Tolerance: n_sigma × (sem ⊕ that clock error).
+    B = result["B"]
+    clock_error = 2.0 * B["value"] / np.sqrt(N / (0.5 * rate))
+    assert abs(B["value"] - theory.tail_amplitude_B(PHI, ALPHA)) < n_sigma * np.hypot(
+        B["sem"], clock_error)
+    assert result["B"]["theory_paper"] == theory.B_PAPER
+
+
+def test_half_period_profiles(analysed):
+    _, result = analysed
+    assert within(result["dn_amplitude"], EPSILON)
+    assert within(result["dT_dn_ratio"], -theory.density_temperature_ratio(PHI, ALPHA))
+    assert result["dT_dn_ratio"]["theory"] == pytest.approx(
+        -theory.density_temperature_ratio(PHI, ALPHA))
+
+
+def test_haff_and_collision_frequency(analysed):
+    _, result = analysed
+    assert within(result["gamma0_haff"], theory.gamma0(ALPHA))
+    # ω0's sem is the scatter of 8 sub-window estimates (7 degrees of freedom): Student-t 99.7 %
+    assert within(result["omega0"], theory.collision_frequency(PHI), stats.t.ppf(1 - 0.0015, 7))
+
+
+def test_growth_rates(analysed):
+    # each z comes from 8 block means (6 degrees of freedom): the 3-sigma-equivalent (99.7 %)
+    # tolerance is the Student-t quantile, not 3
+    _, result = analysed
+    n_sigma = stats.t.ppf(1 - 0.0015, df=6)
+    for key, item in result.items():
+        if key.startswith("z_perp_"):
+            assert within(item, item["theory"], n_sigma), key
+    assert within(result["gamma0_growth"], theory.gamma0(ALPHA), n_sigma)
+    assert within(result["D_perp_growth"], theory.D_perp(PHI), n_sigma)
+
+
+def test_cli_writes_json(analysed):
+    run, _ = analysed
+    analyse.main([str(run), "--growth-tau-max", "20"])
+    result = json.loads((run / "analysis.json").read_text())
+    assert result["meta"]["N"] == N
+    assert analyse.is_entry(result["B"])
+
+
+def test_short_run_skips_late_groups(synthetic_run):
+    # the shared fixture stops at τ = 2: no late window, no early growth window
+    result = analyse.analyse_run(synthetic_run.path)
+    assert "tail" in result["skipped"] and "temperature_decay" in result["skipped"]
+    assert analyse.is_entry(result["shear_amplitude_over_v0"])
+    a = result["shear_amplitude_over_v0"]
+    assert within(a, synthetic_run.scaled_amplitude)

@@ -1,0 +1,57 @@
+"""Tests of analysis/report.py: the measured-versus-theory table of one run."""
+
+import json
+
+import pytest
+
+from analysis import analyse, report
+from test_analyse import write_theory_run
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    return write_theory_run(tmp_path_factory.mktemp("report_run"))
+
+
+def test_deviation_in_sem():
+    assert report.deviation_in_sem({"value": 3.0, "sem": 0.5, "theory": 2.0}) == pytest.approx(2)
+    # a measured reference: errors combined in quadrature, sqrt(0.3² + 0.4²) = 0.5
+    item = {"value": 3.0, "sem": 0.3, "theory": 2.0, "theory_sem": 0.4}
+    assert report.deviation_in_sem(item) == pytest.approx(2.0)
+    assert report.deviation_in_sem({"value": 3.0, "sem": 0.5, "theory": None}) is None
+    assert report.deviation_in_sem({"value": "x", "sem": None, "theory": None}) is None
+
+
+def test_table_lists_every_entry_with_deviation(run_dir):
+    result = analyse.analyse_run(run_dir)
+    rows = report.table_rows(result)
+    keys = [row[0] for row in rows]
+    assert keys == [k for k, v in result.items() if analyse.is_entry(v)]
+    by_key = dict((row[0], row) for row in rows)
+    B = result["B"]
+    expected = (B["value"] - B["theory"]) / B["sem"]
+    assert by_key["B"][3] == f"{expected:+.1f}"
+    assert "paper" in by_key["B"][2]
+    assert by_key["t_e"][2] == "—"  # no theory for t_e
+
+
+def test_cli_prints_table_and_analyses_when_needed(run_dir, capsys):
+    (run_dir / "analysis.json").unlink(missing_ok=True)
+    report.main([str(run_dir)])
+    out = capsys.readouterr().out
+    assert (run_dir / "analysis.json").is_file()  # analysed on the way
+    header = out.splitlines()[1]
+    assert header.split(" | ")[0].strip() == "quantity" and "deviation/sem" in header
+    for key in ("shear_amplitude_over_v0", "E_over_T", "T_e_fit", "B", "dT_dn_ratio"):
+        assert key in out
+    # a stored analysis.json is read, not recomputed
+    stored = json.loads((run_dir / "analysis.json").read_text())
+    stored["B"]["value"] = 123.0
+    (run_dir / "analysis.json").write_text(json.dumps(stored))
+    report.main([str(run_dir)])
+    assert "123" in capsys.readouterr().out
+
+
+def test_skipped_groups_are_reported():
+    text = report.format_table({"skipped": {"tail": "no record with τ >= 200"}})
+    assert "skipped tail: no record" in text

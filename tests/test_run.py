@@ -1,0 +1,191 @@
+"""driver/run.py (+ scene, __main__): outputs, Haff's law, rank count, rescaling, deep cooling.
+
+Small fast runs (N <= 1000, a few collisions per particle, ~1e4 steps each).
+"""
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose, assert_array_equal
+
+from analysis.theory import collision_frequency, gamma0, haff_energy
+from driver.run import FRAME_COLUMNS, TIMESERIES_COLUMNS, CoolingRun, dump_name
+from driver.settings import RunSettings
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module", autouse=True)
+def plugin():
+    from driver.plugin import PluginError, plugin_path
+    try:
+        return plugin_path()
+    except PluginError as error:
+        pytest.skip(str(error))
+
+
+def read_table(path):
+    return np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8")
+
+
+def run(out, **settings):
+    return CoolingRun(RunSettings(**settings), out, progress_seconds=1e9).compute()
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("short")
+    run(out, N=100, seed=4, kappa=0.02, steps_per_contact=20, tau_end=4.0,
+        dump_tau=(0.0, 1.0, 4.0), checkpoint_every=50)
+    return out
+
+
+def test_outputs_exist_with_the_contract_columns(short_run):
+    header = (short_run / "timeseries.csv").read_text().splitlines()[0]
+    assert tuple(header.split(",")) == TIMESERIES_COLUMNS
+    frames = (short_run / "dumps" / "frames.csv").read_text().splitlines()
+    assert tuple(frames[0].split(",")) == FRAME_COLUMNS
+    assert [line.split(",")[0] for line in frames[1:]] == [dump_name(x) for x in (0, 1, 4)]
+    for line in frames[1:]:
+        assert (short_run / "dumps" / line.split(",")[0]).is_file()
+    import json
+    info = json.loads((short_run / "run.json").read_text())
+    assert info["status"] == "complete"
+    for key in ("N", "phi", "alpha", "seed", "kappa", "steps_per_contact", "T_ref", "L",
+                "contact_time", "dt", "stiffness", "damping", "tau_end", "versions", "ranks"):
+        assert key in info
+    assert (short_run / "checkpoint" / "state.json").is_file()
+
+
+def test_time_and_collisions_are_monotone_and_energy_decays(short_run):
+    ts = read_table(short_run / "timeseries.csv")
+    assert np.all(np.diff(ts["tau"]) >= 0) and np.all(np.diff(ts["collisions"]) >= 0)
+    assert np.all(np.diff(ts["t"]) > 0) and np.all(np.diff(ts["step"]) > 0)
+    assert_allclose(ts["tau"], 2 * ts["collisions"] / 100)
+    assert ts["tau"][-1] >= 4.0 - 1 / 100
+    # Between single rows E may rise by the spring energy a contact gives back (~kappa);
+    # one collision per particle apart it must fall by ~2 gamma0 = 14%, far beyond that.
+    tau, E = ts["tau"], ts["E"]
+    later = np.interp(tau[tau <= 3] + 1.0, tau, E)
+    assert np.all(later < E[tau <= 3])
+
+
+def test_energy_balance_through_the_rescalings(short_run):
+    # E + dissipated = E0 up to the spring energy stored in contacts (~kappa E) and the
+    # midpoint quadrature of the dashpot power, O((pi/n_c)^2) = 2.5% at n_c = 20.
+    # A wrong power of lambda in the real dissipation would miss by lambda^2 - 1 (> 30% here).
+    ts = read_table(short_run / "timeseries.csv")
+    assert ts["lambda"].max() > 1.15
+    assert_allclose(ts["E"] + ts["dissipated"], 1.0, atol=0.02 + (math.pi / 20) ** 2)
+
+
+def test_dump_holds_real_velocities_readable_by_mdanalysis(short_run):
+    import MDAnalysis as mda
+    frames = read_table(short_run / "dumps" / "frames.csv")
+    path = short_run / "dumps" / dump_name(4.0)
+    u = mda.Universe(str(path), format="LAMMPSDUMP", dt=1.0)
+    assert len(u.atoms) == 100
+    v = u.atoms.velocities[:, :2].astype(float)
+    # float32 in MDAnalysis: 1e-6 relative
+    assert_allclose(0.5 * np.sum(v * v) / 100, frames["E"][-1], rtol=1e-5)
+    text = np.loadtxt(path, skiprows=9)
+    assert_allclose(0.5 * np.sum(text[:, 5:7] ** 2) / 100, frames["E"][-1], rtol=1e-13)
+    L = RunSettings(N=100).box_length
+    assert np.all((text[:, 2:4] >= 0) & (text[:, 2:4] < L))
+
+
+def test_early_cooling_follows_haffs_law(tmp_path):
+    # N = 1000: the energy lost up to τ is a sum of N τ/2 collision losses of relative spread 1
+    # (the normal relative speed squared is exponential for a Maxwellian), so
+    # SE(ln E) = (1 - α²) sqrt(τ / 2N); at fixed t the count τ(t) also fluctuates, SE(τ) =
+    # sqrt(2τ/N), which moves ln E by 2 γ0 SE(τ). Finite κ: the soft-disk collision rate differs
+    # from Enskog's by O(κ) (and Henderson's χ by ~1%), which shifts ln E by
+    # 2 γ0 ω0 t/(1 + γ0 ω0 t) (κ + 0.01).
+    N, alpha, kappa = 1000, 0.85, 0.01
+    run(tmp_path, N=N, alpha=alpha, seed=7, kappa=kappa, steps_per_contact=20, tau_end=3.0)
+    ts = read_table(tmp_path / "timeseries.csv")
+    g0, w0 = gamma0(alpha), collision_frequency(0.4)
+    for tau_check in (0.5, 1.0, 2.0, 3.0):
+        i = np.argmin(abs(ts["tau"] - tau_check))
+        tau, t = ts["tau"][i], ts["t"][i]
+        x = g0 * w0 * t
+        se = math.hypot((1 - alpha ** 2) * math.sqrt(tau / (2 * N)),
+                        2 * g0 * math.sqrt(2 * tau / N))
+        systematic = 2 * x / (1 + x) * (kappa + 0.01)
+        deviation = math.log(ts["E"][i] / haff_energy(t, 1.0, w0, g0))
+        assert abs(deviation) < 3 * se + systematic, (tau, deviation, se, systematic)
+
+
+def test_two_ranks_give_the_same_series_as_one(tmp_path):
+    # Force sums are ordered differently on 2 ranks, so the runs differ by round-off that the
+    # dynamics amplifies (measured: 1e-9 relative in E by τ = 8 at N = 100). Over τ = 1 the
+    # collision sequence is the same: integers equal, reals to 1e-9.
+    args = dict(N=100, seed=9, kappa=0.02, steps_per_contact=20, tau_end=1.0, dump_tau=(1.0,))
+    run(tmp_path / "one", **args)
+    cmd = [str(ROOT / ".venv" / "bin" / "mpiexec"), "-n", "2", sys.executable, "-m", "driver",
+           "run", "--out", str(tmp_path / "two"), "--N", "100", "--seed", "9", "--kappa", "0.02",
+           "--steps-per-contact", "20", "--tau-end", "1", "--dump-tau", "1"]
+    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    one = read_table(tmp_path / "one" / "timeseries.csv")
+    two = read_table(tmp_path / "two" / "timeseries.csv")
+    for name in ("step", "collisions"):
+        assert_array_equal(one[name], two[name])
+    for name in ("t", "E", "lambda", "dissipated"):
+        assert_allclose(one[name], two[name], rtol=1e-9)
+    import json
+    assert json.loads((tmp_path / "two" / "run.json").read_text())["ranks"] == 2
+
+
+def test_rescaling_does_not_change_the_hard_disk_dynamics(tmp_path):
+    # Same initial state, rescaled (omega rule) or not: E(t) and τ(t) agree within the
+    # statistical error of one run (SE as in the Haff test, times sqrt 2 for two runs) plus
+    # the O(κ) difference of soft-disk accuracy between the two (κ drifts without rescaling).
+    N, alpha, kappa = 400, 0.85, 0.02
+    common = dict(N=N, alpha=alpha, seed=12, kappa=kappa, steps_per_contact=20, tau_end=2.0)
+    run(tmp_path / "rescaled", **common)
+    run(tmp_path / "plain", rescale="none", **common)
+    a = read_table(tmp_path / "rescaled" / "timeseries.csv")
+    b = read_table(tmp_path / "plain" / "timeseries.csv")
+    assert a["lambda"][-1] > 1.1 and np.all(b["lambda"] == 1.0)
+    t = np.linspace(0.1, 0.9, 5) * min(a["t"][-1], b["t"][-1])
+    tau = np.interp(t, a["t"], a["tau"])
+    se_tau = np.sqrt(2) * np.sqrt(2 * tau / N)
+    assert np.all(abs(tau - np.interp(t, b["t"], b["tau"])) < 3 * se_tau + kappa * tau)
+    g0 = gamma0(alpha)
+    se_lnE = np.sqrt(2) * np.hypot((1 - alpha ** 2) * np.sqrt(tau / (2 * N)), 2 * g0 * se_tau)
+    dlnE = np.log(np.interp(t, a["t"], a["E"]) / np.interp(t, b["t"], b["E"]))
+    assert np.all(abs(dlnE) < 3 * se_lnE + 2 * g0 * kappa * tau)
+
+
+def test_deep_cooling_keeps_every_real_quantity_finite(tmp_path):
+    # α = 0.3: clusters and flow slow the cooling, E_real = 1e-15 comes at τ ~ 700. Soft and
+    # coarse (κ = 0.1, 10 steps per contact, calibrated dashpot) to keep it to ~1e5 steps:
+    # this checks the bookkeeping, not the physics.
+    run(tmp_path, N=100, alpha=0.3, seed=2, kappa=0.1, steps_per_contact=10, tau_end=None,
+        E_end=1e-15, dump_tau=(), calibrate=True, chunk_tau=1.0)
+    ts = read_table(tmp_path / "timeseries.csv")
+    for name in TIMESERIES_COLUMNS:
+        assert np.all(np.isfinite(ts[name][1:])), name
+    assert ts["E"][-1] <= 1e-15 < ts["E"][-2]
+    assert np.all(ts["E"] > 0)
+    assert ts["lambda"][-1] > 1e7
+    # the simulation itself stayed at a finite temperature: E λ² = E_sim is O(1-10) (above
+    # T_ref when flow carries energy without collisions)
+    assert 0.1 < ts["E"][-1] * ts["lambda"][-1] ** 2 < 100
+
+
+def test_real_time_stop(tmp_path):
+    run(tmp_path, N=100, seed=3, kappa=0.02, steps_per_contact=20, tau_end=None, t_end=0.3)
+    ts = read_table(tmp_path / "timeseries.csv")
+    assert ts["t"][-1] >= 0.3 > ts["t"][-2]
+
+
+def test_command_line_refuses_bad_settings_before_any_work(tmp_path):
+    from driver.__main__ import main
+    assert main(["run", "--out", str(tmp_path / "x"), "--kappa", "0.9"]) == 2
+    assert not (tmp_path / "x").exists()
