@@ -25,6 +25,8 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m driver",
                                      description="Freely cooling inelastic hard disks in LAMMPS")
     sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("convergence", help="stiffness-convergence check (python -m driver convergence -h)",
+                   add_help=False)
     run = sub.add_parser("run", help="run (or resume) one freely cooling gas into a folder")
     run.add_argument("--out", required=True, help="run folder (created; resumed if it exists)")
     for f in fields(RunSettings):
@@ -67,6 +69,10 @@ def _optional_float(text: str):
 
 
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] == "convergence":        # its own options: python -m driver convergence -h
+        from driver.convergence import main as convergence_main
+        return convergence_main(argv[1:])
     args = _parser().parse_args(argv)
     values = {f.name: getattr(args, f.name) for f in fields(RunSettings)}
     if args.no_rescale:

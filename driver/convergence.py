@@ -7,7 +7,7 @@ and reports every setting's distance from the limit X0 with its error, flagging 
 than a tolerance the user sets.
 
     python -m driver.convergence --out results/convergence --N 400 --phi 0.4 --alpha 0.85 \\
-        --kappas 0.04 0.02 0.01 --steps-per-contact 10 20 50 --seeds 1 2 3 --tau-end 20
+        --kappas 0.04 0.02 0.01 --steps-per-contact 10 20 50 --seeds 1 2 3 4 5 6 7 8 --tau-end 6
 
 Observables (all dimensionless, all -> a known value for IHS where theory has one):
 - restitution: mean restitution of the discrete binary collision over onset phases, as the
@@ -15,6 +15,8 @@ Observables (all dimensionless, all -> a known value for IHS where theory has on
 - collision_rate: Δτ / (ω_E ∫ sqrt(E) dt) over the window, the collision frequency in units of
   the Enskog value at the current temperature (E = T in the homogeneous state; theory: 1);
 - cooling_rate: −d ln E / dτ over the window over (1 − α²)/2 (Haff; theory: 1).
+A setting's distance from the limit is the fitted correction a κ + b/n_c (error from the fit
+covariance); the limit itself carries the statistical error of the fit.
 """
 
 from __future__ import annotations
@@ -37,7 +39,10 @@ OBSERVABLES = ("restitution", "collision_rate", "cooling_rate")
 # inverted from alpha), so its limit is known exactly and is not extrapolated; it is also
 # deterministic (no seed scatter) and jumps with n_c, which no smooth fit would describe.
 KNOWN_LIMITS = {"restitution": 1.0}
-DEFAULT_WINDOW = (1.0, None)          # τ window of the gas observables: skip the first collision
+# τ window of the gas observables: after the first collision (the random start has a low contact
+# value) and before the shear mode has grown (E includes the flow: at N = 400 the flow energy is
+# visible in the cooling rate by τ ~ 10)
+DEFAULT_WINDOW = (1.0, 6.0)
 _RESTITUTION_LINE = re.compile(r"discrete restitution ([0-9.eE+-]+) \+- ([0-9.eE+-]+)")
 
 
@@ -128,8 +133,11 @@ class ConvergenceCheck:
                 settings = replace(self.base, kappa=kappa, steps_per_contact=nc, seed=seed, dump_tau=())
                 folder = self.run_folder(kappa, nc, seed)
                 start = time.perf_counter()
-                CoolingRun(settings, folder, comm, progress_seconds=1e9).compute()
-                wall += time.perf_counter() - start
+                run = CoolingRun(settings, folder, comm, progress_seconds=1e9).compute()
+                if run.status == "already complete":     # a rerun of the check reuses the runs
+                    wall += json.loads((folder / "run.json").read_text()).get("wall_seconds_last_session", 0.0)
+                else:
+                    wall += time.perf_counter() - start
                 ts = read_timeseries_csv(folder)
                 values["restitution"].append(discrete_restitution_from_log(folder / "log.lammps")
                                              / self.base.alpha)
@@ -153,11 +161,16 @@ class ConvergenceCheck:
         for row in rows:
             for name in OBSERVABLES:
                 lim = self.limits[name]
-                d = row[name] - lim["value"]
-                err = math.hypot(_finite(row[name + "_sem"]), lim["sem"])
+                if lim.get("known"):
+                    # exact per setting: the discrete collision is deterministic
+                    d, err = row[name] - lim["value"], 0.0
+                else:
+                    # the fitted correction a*kappa + b/n_c: it uses every setting, so it is far
+                    # better determined than one setting's mean minus the limit
+                    d, err = model_distance(lim, row["kappa"], row["steps_per_contact"])
                 row[name + "_distance"] = d
                 row[name + "_distance_sem"] = err
-                row[name + "_flag"] = bool(abs(d) > self.tolerance * abs(lim["value"]))
+                row[name + "_flag"] = classify(d, err, self.tolerance * abs(lim["value"]))
         return self
 
     # --- output -----------------------------------------------------------------------------
@@ -171,21 +184,43 @@ class ConvergenceCheck:
         plot(self, self.out / "convergence")
 
     def format_table(self) -> str:
-        head = "| kappa | n_c | " + " | ".join(f"{n} − limit (rel.)" for n in OBSERVABLES) + " | wall s |"
+        head = ("| kappa | n_c | " + " | ".join(f"{n}: value, distance from limit (rel.)" for n in OBSERVABLES)
+                + " | wall s |")
         lines = [head, "|" + "---|" * (3 + len(OBSERVABLES))]
         for row in self.table:
             cells = []
             for name in OBSERVABLES:
                 lim = self.limits[name]["value"]
-                flag = " ⚠" if row[name + "_flag"] else ""
-                cells.append(f"{row[name + '_distance'] / lim:+.4f} ± {row[name + '_distance_sem'] / abs(lim):.4f}{flag}")
+                flag = {"within": "", "beyond": " ⚠", "unresolved": " ?"}[row[name + "_flag"]]
+                cells.append(f"{row[name]:.4f}: {row[name + '_distance'] / lim:+.4f} ± "
+                             f"{row[name + '_distance_sem'] / abs(lim):.4f}{flag}")
             lines.append(f"| {row['kappa']:g} | {row['steps_per_contact']} | " + " | ".join(cells)
                          + f" | {row['wall_seconds']:.1f} |")
         lines.append("")
         lines.append("limits (kappa -> 0, n_c -> inf): " + ", ".join(
             f"{n} = {self.limits[n]['value']:.4f} ± {self.limits[n]['sem']:.4f}" for n in OBSERVABLES))
-        lines.append(f"⚠: further from the limit than the tolerance {self.tolerance:g} (relative)")
+        lines.append(f"⚠: further from the limit than the tolerance {self.tolerance:g} (relative) by more "
+                     f"than 2 standard errors; ?: unresolved (the 2-sigma band straddles the tolerance)")
         return "\n".join(lines) + "\n"
+
+
+def model_distance(limit: dict, kappa: float, steps: int) -> tuple[float, float]:
+    """a*kappa (+ b/n_c) of a fitted limit, with its standard error from the fit covariance."""
+    g = np.array([0.0, kappa] + ([1.0 / steps] if "slope_inv_steps" in limit else []))
+    coef = np.array([limit["value"], limit["slope_kappa"]]
+                    + ([limit["slope_inv_steps"]] if "slope_inv_steps" in limit else []))
+    cov = np.asarray(limit["cov"])
+    return float(g @ coef), float(math.sqrt(max(g @ cov @ g, 0.0)))
+
+
+def classify(distance: float, error: float, tolerance: float) -> str:
+    """'within' when the 2-sigma band lies inside the tolerance, 'beyond' when it lies outside,
+    'unresolved' when the statistics cannot tell (add seeds or a longer window)."""
+    if abs(distance) + 2.0 * error <= tolerance:
+        return "within"
+    if abs(distance) - 2.0 * error > tolerance:
+        return "beyond"
+    return "unresolved"
 
 
 def _finite(x: float) -> float:
@@ -222,7 +257,7 @@ def extrapolate(rows: list, name: str) -> dict:
         if chi2 > 1 or not np.all(np.isfinite(sem)):
             cov = cov * chi2
     out = dict(value=float(coef[0]), sem=float(math.sqrt(max(cov[0, 0], 0.0))),
-               slope_kappa=float(coef[1]))
+               slope_kappa=float(coef[1]), cov=cov.tolist())
     if A.shape[1] == 3:
         out["slope_inv_steps"] = float(coef[2])
     return out
@@ -267,15 +302,17 @@ def main(argv=None) -> int:
     p.add_argument("--alpha", type=float, default=defaults.alpha)
     p.add_argument("--kappas", type=float, nargs="+", default=[0.04, 0.02, 0.01])
     p.add_argument("--steps-per-contact", type=int, nargs="+", default=[10, 20, 50])
-    p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
-    p.add_argument("--tau-end", type=float, default=20.0)
+    p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5, 6, 7, 8])
+    p.add_argument("--tau-end", type=float, default=DEFAULT_WINDOW[1])
     p.add_argument("--window", type=float, nargs=2, default=None, metavar=("TAU_MIN", "TAU_MAX"),
-                   help="τ window of the gas observables (default 1 to tau_end)")
+                   help=f"τ window of the gas observables (default {DEFAULT_WINDOW[0]} to tau_end)")
     p.add_argument("--tolerance", type=float, default=0.01)
+    p.add_argument("--calibrate", choices=("yes", "no"), default="no",
+                   help="pair_style ihs/disk calibrate (dashpot tuned to the time step)")
     args = p.parse_args(argv)
     try:
         base = replace(defaults, N=args.N, phi=args.phi, alpha=args.alpha, tau_end=args.tau_end,
-                       dump_tau=())
+                       dump_tau=(), calibrate=args.calibrate == "yes")
         window = tuple(args.window) if args.window else (DEFAULT_WINDOW[0], args.tau_end)
         check = ConvergenceCheck(base, tuple(args.kappas), tuple(args.steps_per_contact),
                                  tuple(args.seeds), window, args.tolerance, Path(args.out))

@@ -109,6 +109,19 @@ template <int NEWTON_PAIR, int RMASS, int COUNT> void PairIHSDisk::eval(int efla
   double collisions = 0.0, dissipated = 0.0, contacts = 0.0;
   double evdwl = 0.0;
 
+  // At a set-up evaluation (not an integrated step) an overlap is either a collision in
+  // progress, whose compression is at most v_impact / sqrt(k/m_eff) with v_impact <= 2 v_max,
+  // or disks that were put on top of each other. Allow twice the former.
+  double vmax_allowed = 0.0;
+  if (!COUNT) {
+    double vmax2 = 0.0;
+    for (int n = 0; n < nlocal; n++)
+      vmax2 = MAX(vmax2, v[n][0] * v[n][0] + v[n][1] * v[n][1] + v[n][2] * v[n][2]);
+    double vmax2_all;
+    MPI_Allreduce(&vmax2, &vmax2_all, 1, MPI_DOUBLE, MPI_MAX, world);
+    vmax_allowed = 4.0 * std::sqrt(vmax2_all);
+  }
+
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int itype = type[i];
@@ -157,6 +170,19 @@ template <int NEWTON_PAIR, int RMASS, int COUNT> void PairIHSDisk::eval(int efla
       } else {
         k = k_pair[itype][jtype];
         c = c_pair[itype][jtype];
+      }
+
+      if (!COUNT) {
+        const double limit =
+            vmax_allowed * (RMASS ? std::sqrt(IHSDisk::effective_mass(rmass[i], rmass[j]) / k)
+                                  : 1.0 / std::sqrt(k_per_mass[itype][jtype]));
+        if (overlap > limit)
+          error->one(FLERR,
+                     "Pair ihs/disk: atoms {} and {} start overlapping by {:.3g} diameters, more than a "
+                     "collision in progress can reach at these speeds ({:.3g}): the initial "
+                     "positions overlap; separate the disks (or start them with velocities)",
+                     atom->tag[i], atom->tag[j], overlap / diameter[itype][jtype],
+                     limit / diameter[itype][jtype]);
       }
 
       const double fpair = (k * overlap - c * vn) * rinv;
@@ -413,8 +439,8 @@ double PairIHSDisk::init_one(int i, int j)
     discrete_mean[i][j] = stats.mean;
     discrete_sd[i][j] = stats.sd;
     cached_dt[i][j] = dt;
+    k_per_mass[i][j] = K;    // also read by the set-up overlap check in either mode
     if (mode[i][j] == BY_CONTACT_TIME) {
-      k_per_mass[i][j] = K;
       c_per_mass[i][j] = C;
     } else {
       c_per_sqrtmk[i][j] = C * meff / std::sqrt(meff * stiffness[i][j]);

@@ -78,4 +78,11 @@ def test_tiny_grid_end_to_end(tmp_path):
         # 60 disks to τ = 4 at two seeds: a sloppy gas, but the rates are O(1) and positive
         assert 0.5 < row["collision_rate"] < 1.5
         assert 0.5 < row["cooling_rate"] < 1.5
-        assert isinstance(row["collision_rate_flag"], bool)
+        assert row["collision_rate_flag"] in ("within", "beyond", "unresolved")
+
+
+@pytest.mark.parametrize("d, err, expected", [(0.002, 0.001, "within"), (0.05, 0.01, "beyond"),
+                                              (0.012, 0.005, "unresolved"), (-0.05, 0.01, "beyond")])
+def test_classify_against_tolerance(d, err, expected):
+    from driver.convergence import classify
+    assert classify(d, err, 0.01) == expected
