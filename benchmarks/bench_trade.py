@@ -10,7 +10,7 @@ measures, in one run on one machine:
   seeds, against the stiffest long setting.
 Prints a Markdown table, writes trade.json and the plot error-vs-cost with its Pareto front.
 
-    .venv/bin/python benchmarks/bench_trade.py --out results/trade            (~30 min on 2 cores)
+    .venv/bin/python benchmarks/bench_trade.py --out results/trade            (~15 min on 2 cores)
     .venv/bin/python benchmarks/bench_trade.py --out /tmp/t --quick           (a minute: plumbing)
 """
 
@@ -48,19 +48,20 @@ def long_runs(base, settings, seeds, tau_long, out):
     rows = []
     for kappa, nc, calibrate in settings:
         values = {"E_over_T": [], "shear_amplitude_over_v0": []}
-        wall = 0.0
+        wall, steps = 0.0, 0
         for seed in seeds:
             s = replace(base, kappa=kappa, steps_per_contact=nc, calibrate=calibrate, seed=seed,
                         tau_end=tau_long, dump_tau=(tau_long,))
             folder = out / f"long_kappa{kappa:g}_nc{nc}_cal{int(calibrate)}_seed{seed}"
-            start = time.perf_counter()
             CoolingRun(s, folder, progress_seconds=1e9).compute()
-            wall += time.perf_counter() - start
+            info = json.loads((folder / "run.json").read_text())
+            wall += info["wall_seconds_last_session"]       # the session that completed it
+            steps += info["steps"]
             result = analyse_run(folder)
             for name in values:
                 values[name].append(result[name]["value"])
         row = dict(kappa=kappa, steps_per_contact=nc, calibrate=calibrate, wall_seconds=wall,
-                   seconds_per_run=wall / len(seeds))
+                   seconds_per_run=wall / len(seeds), seconds_per_step=wall / steps)
         for name, v in values.items():
             v = np.asarray(v, dtype=float)
             row[name] = float(v.mean())
@@ -87,15 +88,15 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", default="results/trade")
     p.add_argument("--N", type=int, default=400)
-    p.add_argument("--kappas", type=float, nargs="+", default=[0.08, 0.04, 0.02, 0.01, 0.005])
+    p.add_argument("--kappas", type=float, nargs="+", default=[0.04, 0.02, 0.01, 0.005])
     p.add_argument("--steps-per-contact", type=int, nargs="+", default=[10, 20, 50])
-    p.add_argument("--calibrated-steps", type=int, nargs="+", default=[5, 10, 20])
-    p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4])
-    p.add_argument("--tau-short", type=float, default=20.0)
+    p.add_argument("--calibrated-steps", type=int, nargs="+", default=[5, 10])
+    p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5, 6])
+    p.add_argument("--tau-short", type=float, default=6.0)
     p.add_argument("--tau-long", type=float, default=600.0)
-    p.add_argument("--long", type=str, nargs="*", default=["0.04:10:1", "0.02:10:1", "0.01:20:1", "0.005:20:1"],
+    p.add_argument("--long", type=str, nargs="*", default=["0.02:10:1", "0.01:10:1", "0.005:20:0"],
                    help="kappa:n_c:calibrate settings run to tau_long for E/T and A/v0")
-    p.add_argument("--long-seeds", type=int, nargs="+", default=[1, 2, 3, 4])
+    p.add_argument("--long-seeds", type=int, nargs="+", default=[1, 2, 3])
     p.add_argument("--quick", action="store_true", help="tiny grid for checking the plumbing")
     args = p.parse_args()
     if args.quick:
@@ -108,20 +109,29 @@ def main() -> int:
     plain = short_grid(base, tuple(args.kappas), tuple(args.steps_per_contact), tuple(args.seeds), False, out, window)
     calibrated = short_grid(base, tuple(args.kappas), tuple(args.calibrated_steps), tuple(args.seeds), True, out, window)
     limits = plain.limits
+    long_settings = [(float(k), int(n), bool(int(c))) for k, n, c in (s.split(":") for s in args.long)]
+    long_rows = long_runs(replace(base, dump_tau=()), long_settings, tuple(args.long_seeds), args.tau_long, out)
+    # Cost: the short runs are dominated by start-up, so a setting's cost is its exact step count
+    # per collision times the wall seconds per step measured on the long runs (same scene, same
+    # machine, same session); the spread of that per-step cost over the long settings is printed.
+    per_step = np.array([r["seconds_per_step"] for r in long_rows])
+    seconds_per_step = float(per_step.mean())
     rows = []
     for calibrate, check in ((False, plain), (True, calibrated)):
         for r in check.table:
             row = dict(r, calibrate=calibrate)
-            collisions = args.N * args.tau_short / 2 * len(args.seeds)
-            row["us_per_particle_collision"] = r["wall_seconds"] / collisions * 1e6
+            steps_per_tau = []
+            for seed in args.seeds:
+                info = json.loads((check.run_folder(r["kappa"], r["steps_per_contact"], seed) / "run.json").read_text())
+                steps_per_tau.append(info["steps"] / info["tau_reached"])
+            row["steps_per_tau"] = float(np.mean(steps_per_tau))
+            row["us_per_particle_collision"] = row["steps_per_tau"] * seconds_per_step / (args.N / 2) * 1e6
+            row["seconds_to_tau_long"] = row["steps_per_tau"] * seconds_per_step * args.tau_long
             for name in OBSERVABLES:
-                lim = limits[name]
-                row[name + "_error"] = (r[name] - lim["value"]) / lim["value"]
-                row[name + "_error_sem"] = math.hypot(r[name + "_sem"] if math.isfinite(r[name + "_sem"]) else 0.0,
-                                                      lim["sem"]) / abs(lim["value"])
+                lim = check.limits[name]["value"]
+                row[name + "_error"] = r[name + "_distance"] / lim
+                row[name + "_error_sem"] = r[name + "_distance_sem"] / abs(lim)
             rows.append(row)
-    long_settings = [(float(k), int(n), bool(int(c))) for k, n, c in (s.split(":") for s in args.long)]
-    long_rows = long_runs(replace(base, dump_tau=()), long_settings, tuple(args.long_seeds), args.tau_long, out) if long_settings else []
     total = time.perf_counter() - started
 
     # error measure of the front: the worst of the two gas observables (what the 1% goal is on)
@@ -131,7 +141,10 @@ def main() -> int:
     for i, row in enumerate(rows):
         row["pareto"] = i in front
     out.mkdir(parents=True, exist_ok=True)
+    print(f"seconds per step at N = {args.N}: {seconds_per_step:.3e} (long runs: "
+          + ", ".join(f"{x:.3e}" for x in per_step) + ")")
     (out / "trade.json").write_text(json.dumps(dict(limits=limits, rows=rows, long=long_rows,
+                                                    seconds_per_step=seconds_per_step,
                                                     total_seconds=total, N=args.N, seeds=args.seeds,
                                                     tau_short=args.tau_short, tau_long=args.tau_long), indent=2))
     print_table(rows, limits, long_rows)
@@ -141,14 +154,16 @@ def main() -> int:
 
 
 def print_table(rows, limits, long_rows):
-    print("| κ | n_c | calibrated | µs / particle-collision | restitution err | collision rate err | cooling rate err | Pareto |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| κ | n_c | calibrated | steps per τ | µs per collision | s to τ = 600 | restitution err | collision rate err | cooling rate err | Pareto |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in sorted(rows, key=lambda r: r["us_per_particle_collision"]):
         print(f"| {r['kappa']:g} | {r['steps_per_contact']} | {'yes' if r['calibrate'] else 'no'} | "
-              f"{r['us_per_particle_collision']:.1f} | {r['restitution_error']:+.4f} | "
+              f"{r['steps_per_tau']:.0f} | {r['us_per_particle_collision']:.1f} | {r['seconds_to_tau_long']:.1f} | "
+              f"{r['restitution_error']:+.4f} | "
               f"{r['collision_rate_error']:+.4f} ± {r['collision_rate_error_sem']:.4f} | "
               f"{r['cooling_rate_error']:+.4f} ± {r['cooling_rate_error_sem']:.4f} | {'★' if r['pareto'] else ''} |")
-    print("\nlimits (κ → 0, n_c → ∞): " + ", ".join(f"{n} = {limits[n]['value']:.4f} ± {limits[n]['sem']:.4f}" for n in OBSERVABLES))
+    print("errors: the fitted correction a κ + b/n_c of each grid (driver.convergence) relative to its limit, ± 1 s.e.")
+    print("\nlimits (κ → 0, n_c → ∞), plain grid: " + ", ".join(f"{n} = {limits[n]['value']:.4f} ± {limits[n]['sem']:.4f}" for n in OBSERVABLES))
     if long_rows:
         print("\n| κ | n_c | calibrated | s per run to τ_long | E/T̄ | A/v̄0 |")
         print("|---|---|---|---|---|---|")
@@ -177,7 +192,7 @@ def plot(rows, stem):
     ax.axhline(0.01, color="0.6", lw=0.8, label="1% goal")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("cost: wall µs per particle-collision (2 cores, this machine)")
+    ax.set_xlabel("cost: wall µs per collision (steps × measured s/step, N = 400, 1 core)")
     ax.set_ylabel("max relative error: collision rate, cooling rate")
     ax.legend(fontsize=7)
     fig.tight_layout()

@@ -11,6 +11,7 @@ stiffness and dashpot damping the plugin derives from (alpha, t_c) for a pair of
 from __future__ import annotations
 
 import math
+from functools import cached_property
 from dataclasses import asdict, dataclass, fields
 
 from driver.initial_state import DIAMETER, T0, check_packing, max_packing_fraction
@@ -58,25 +59,25 @@ class RunSettings:
     def T0(self) -> float:
         return T0
 
-    @property
+    @cached_property    # hot: read every chunk
     def box_length(self) -> float:
         return float(box_length(self.N, self.phi, DIAMETER))
 
-    @property
+    @cached_property    # hot: read every chunk
     def omega_ref(self) -> float:
         """Enskog collision frequency at T_ref (per unit sim time)."""
         return float(collision_frequency(self.phi, self.T_ref, DIAMETER))
 
-    @property
+    @cached_property    # hot: read every chunk
     def omega0(self) -> float:
         """Enskog collision frequency at the initial temperature T0."""
         return float(collision_frequency(self.phi, T0, DIAMETER))
 
-    @property
+    @cached_property    # hot: read every chunk
     def contact_time(self) -> float:
         return self.kappa / self.omega_ref
 
-    @property
+    @cached_property    # hot: read every chunk
     def dt(self) -> float:
         return self.contact_time / self.steps_per_contact
 
