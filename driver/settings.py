@@ -20,7 +20,14 @@ from driver.rescaling import RESCALE_RULES
 from analysis.theory import box_length, collision_frequency
 
 MIN_STEPS_PER_CONTACT = 5      # the plugin refuses fewer; restitution error of Verlet ~4% there
-MAX_KAPPA = 0.5                # beyond this disks touch half the time: nothing like hard disks
+# Measured (README, stiffness convergence at N = 400): the collision rate falls by ~0.7 kappa
+# and the cooling rate per collision rises by ~0.6 kappa; at kappa = 0.3 the gas collides 20%
+# less often than Enskog. Above 0.1 a soft-disk run is not a hard-disk run at any useful accuracy.
+MAX_KAPPA = 0.1
+# A head-on collision at relative speed v compresses by at most v t_c / pi; 8 thermal speeds is
+# the fastest pair a long run meets. The pair style stops at 0.5 diameters: keep a factor 2.
+FAST_PAIR_SPEED = 8.0
+MAX_EXPECTED_OVERLAP = 0.25
 EFFECTIVE_MASS = 0.5           # m_i m_j / (m_i + m_j) for unit masses
 
 
@@ -138,14 +145,22 @@ def _validate(s: RunSettings) -> None:
         raise ValueError(f"seed must be an integer >= 0, got {s.seed!r}")
     if not (_is_real(s.kappa) and 0.0 < s.kappa <= MAX_KAPPA):
         raise ValueError(f"kappa must be in (0, {MAX_KAPPA}] (contact time over mean free time; "
-                         f"hard disks are kappa -> 0, above {MAX_KAPPA} disks touch half the "
-                         f"time), got {s.kappa!r}")
+                         f"hard disks are kappa -> 0; above {MAX_KAPPA} the collision rate is "
+                         f"more than 7% below the hard-disk value), got {s.kappa!r}")
     if not (_is_int(s.steps_per_contact) and s.steps_per_contact >= MIN_STEPS_PER_CONTACT):
         raise ValueError(f"steps_per_contact must be an integer >= {MIN_STEPS_PER_CONTACT} "
                          f"(velocity Verlet misses the restitution by ~4% at 5 steps per contact "
                          f"and the pair style refuses fewer), got {s.steps_per_contact!r}")
     if not (_is_real(s.T_ref) and s.T_ref > 0.0):
         raise ValueError(f"T_ref must be a finite temperature > 0, got {s.T_ref!r}")
+    overlap = FAST_PAIR_SPEED * math.sqrt(s.T_ref) * s.contact_time / math.pi / DIAMETER
+    if overlap > MAX_EXPECTED_OVERLAP:
+        kappa_max = s.kappa * MAX_EXPECTED_OVERLAP / overlap
+        raise ValueError(f"kappa = {s.kappa} at phi = {s.phi} gives a contact time "
+                         f"{s.contact_time:.3g}: a pair meeting at {FAST_PAIR_SPEED:g} thermal speeds "
+                         f"would overlap by {overlap:.2f} diameters (allowed {MAX_EXPECTED_OVERLAP}); "
+                         f"at this density the mean free time is long, so kappa must be "
+                         f"<= {kappa_max:.3g}")
     for name in ("tau_end", "t_end", "E_end"):
         value = getattr(s, name)
         if value is not None and not (_is_real(value) and value > 0.0):

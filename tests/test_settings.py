@@ -30,7 +30,7 @@ def test_spring_and_dashpot_give_the_contact_time_and_restitution():
 
 @pytest.mark.parametrize("change, name", [
     ({"alpha": 0.0}, "alpha"), ({"alpha": 1.01}, "alpha"),
-    ({"kappa": 0.0}, "kappa"), ({"kappa": 0.51}, "kappa"),
+    ({"kappa": 0.0}, "kappa"), ({"kappa": 0.11}, "kappa"), ({"N": 1000, "phi": 0.01, "kappa": 0.02}, "overlap by"),
     ({"steps_per_contact": 4}, "steps_per_contact"), ({"steps_per_contact": 5.5}, "steps_per_contact"),
     ({"N": 1}, "N"), ({"phi": 0.0}, "phi"), ({"phi": math.pi / 4}, "phi"),
     ({"seed": -1}, "seed"), ({"T_ref": 0.0}, "T_ref"),
