@@ -39,6 +39,10 @@ FRAME_COLUMNS = ("file", "step", "tau", "t", "lambda", "E")
 KAPPA_MEAN_FROM_TAU = 1.0     # the realised-κ summary skips the start (few collisions, noisy)
 
 
+class RunRefused(ValueError):
+    """LAMMPS (the pair style) refused the settings at set-up, before any time step."""
+
+
 def dump_name(tau: float) -> str:
     return f"tau_{tau:08.2f}.dump"
 
@@ -82,9 +86,18 @@ class CoolingRun:
         self._prepare_folder(resume=state is not None)
         from driver.scene import CoolingGasScene
         if state is None:
+            try:
+                self.scene = CoolingGasScene(self.settings, self.out / "log.lammps", self.comm,
+                                             plugin=self.plugin)
+                # the pair style checks its coefficients and the time step at this set-up
+                self.scene.setup()
+            except Exception as error:
+                if isinstance(error, ValueError):
+                    raise
+                # nothing is written yet, so the corrected command starts cleanly
+                raise RunRefused(f"LAMMPS refused the settings before any time step: "
+                                 f"{str(error).strip()}") from None
             self._write_run_json("running")
-            self.scene = CoolingGasScene(self.settings, self.out / "log.lammps", self.comm,
-                                         plugin=self.plugin)
             self._start_fresh()
         else:
             self.scene = CoolingGasScene(self.settings, self.out / "log.lammps", self.comm,

@@ -189,3 +189,16 @@ def test_command_line_refuses_bad_settings_before_any_work(tmp_path):
     from driver.__main__ import main
     assert main(["run", "--out", str(tmp_path / "x"), "--kappa", "0.9"]) == 2
     assert not (tmp_path / "x").exists()
+
+
+def test_settings_refused_by_the_pair_style_leave_nothing_behind(tmp_path):
+    # alpha 0.3 at 20 steps per contact misses the restitution by 3.8% (> 1%): LAMMPS refuses
+    # it at the first set-up; the folder then holds no run.json, so the corrected command runs
+    from driver.run import CoolingRun, RunRefused
+    from driver.settings import RunSettings
+    bad = RunSettings(N=30, phi=0.3, alpha=0.3, tau_end=0.5)
+    with pytest.raises(RunRefused, match="restitution_tolerance"):
+        CoolingRun(bad, tmp_path / "run", progress_seconds=1e9).compute()
+    assert not (tmp_path / "run" / "run.json").exists()
+    good = RunSettings(N=30, phi=0.3, alpha=0.3, tau_end=0.5, calibrate=True)
+    assert CoolingRun(good, tmp_path / "run", progress_seconds=1e9).compute().status == "complete"
