@@ -1,0 +1,328 @@
+"""The N-sweep: per-N statistics over seeds and the size exponent of the t^-2 tail.
+
+Reads run folders (``RUN/run.json`` for the settings, ``RUN/analysis.json`` for the measured
+quantities), groups them by N, and writes the sweep summary::
+
+    python -m analysis.sweep --runs RUN [RUN ...] --out results/summary.json
+
+Summary layout (read by other tools; keep the names)::
+
+    {"runs": [ {"N", "phi", "alpha", "seeds", "tau_end", "kappa", "steps_per_contact",
+                "<key>": {"mean", "sem"}, "<key>_theory": value, ...}, ... one per N ],
+     "sweep": {"exponent": {"mean", "sem"}, "exponent_theory", "B": {"mean", "sem"},
+               "B_theory", "B_paper", "chi2", "dof", "N_fit", ["note"], ["skipped"]}}
+
+Statistics: over the seeds of one N, "mean" is the seed mean and "sem" the standard error of
+that mean, std(ddof=1)/sqrt(n). With a single seed there is no spread to use: the run's own
+standard error (from analysis.json) is reported instead. A quantity whose analysis group was
+skipped (analysis.json "skipped", e.g. no τ > 200 window in a short run) is NaN (null in the
+JSON), and the reasons are listed under sweep "skipped"; a quantity missing without such a
+reason is an error.
+
+The exponent: the tail E ≃ B N^{6/d}/(t − t_e)² has amplitude B·N³ (d = 2); the theory says B
+does not depend on N, so B·N³ ∝ N³. We fit ln(B·N³) = p ln N + c by weighted least squares,
+weights 1/σ² with σ = sem(B)/B (the log's standard error). The covariance is the absolute one
+from those sems, inflated by sqrt(χ²/dof) when the scatter between sizes exceeds them (Birge
+ratio; a scatter below the sems is not used to shrink the error). sweep "B" is the
+inverse-variance mean of the per-N B (the tail amplitude if the exponent is 3). With few seeds
+the per-N sems are themselves uncertain (2 seeds: one degree of freedom each), and so are the
+weights and the exponent's error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from analysis.reading import read_settings
+
+# Quantities of analysis.json carried into the summary (E, T_bar, v0 are at the final τ).
+QUANTITIES = ("shear_amplitude_over_v0", "E_over_T", "T_e_fit", "T_e_from_omega", "t_e", "B",
+              "dT_dn_ratio", "T_bar", "E", "v0")
+# Settings that must agree between all runs of one sweep (phi, alpha fixed; N varies).
+SWEEP_SETTINGS = ("phi", "alpha", "tau_end", "kappa", "steps_per_contact")
+DIMENSION = 2
+TAIL_SIZE_EXPONENT = 6.0 / DIMENSION  # E tail amplitude ∝ N^{6/d} (x = D⊥k0² ∝ N^{-2/d})
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """One analysed run: its settings and, per quantity, (value, sem) and the theory value."""
+
+    path: Path
+    N: int
+    seed: int
+    settings: dict
+    values: dict   # key -> (value, sem)
+    theory: dict   # key -> theory value (only keys that have one)
+    skipped: dict  # analysis groups that could not be measured -> reason
+
+
+def _number(x) -> float:
+    """JSON number or null -> float (null, missing -> nan)."""
+    return float("nan") if x is None else float(x)
+
+
+def load_run(run_dir) -> RunResult:
+    """Read RUN/run.json and RUN/analysis.json; missing files or keys are a ValueError."""
+    run_dir = Path(run_dir)
+    settings = read_settings(run_dir)
+    for key in ("N", "seed") + SWEEP_SETTINGS:
+        if key not in settings:
+            raise ValueError(f"{run_dir}/run.json has no setting {key!r}")
+    path = run_dir / "analysis.json"
+    if not path.is_file():
+        raise ValueError(f"{path} does not exist: analyse the run first "
+                         "(python -m analysis.analyse RUN)")
+    analysis = json.loads(path.read_text())
+    skipped = analysis.get("skipped") or {}
+    missing = [k for k in QUANTITIES if k not in analysis]
+    if missing and not skipped:
+        raise ValueError(f"{path} lacks the quantities {missing} (needed: {list(QUANTITIES)})")
+    values, theory = {}, {}
+    for key in QUANTITIES:
+        if key not in analysis:  # its group was skipped (e.g. a run too short for τ > 200)
+            values[key] = (float("nan"), float("nan"))
+            continue
+        entry = analysis[key]
+        if not isinstance(entry, dict) or "value" not in entry:
+            raise ValueError(f"{path}: quantity {key!r} must be an object with a 'value', "
+                             f"got {entry!r}")
+        values[key] = (_number(entry["value"]), _number(entry.get("sem")))
+        # theory value: inside the quantity ("theory") or beside it ("<key>_theory"); a
+        # reference with its own sem is another measurement (a consistency check), not theory
+        reference = entry.get("theory", analysis.get(f"{key}_theory"))
+        if isinstance(reference, dict):
+            reference = reference.get("value")
+        if reference is not None and "theory_sem" not in entry:
+            theory[key] = float(reference)
+    return RunResult(path=run_dir, N=int(settings["N"]), seed=int(settings["seed"]),
+                     settings={k: settings[k] for k in SWEEP_SETTINGS}, values=values,
+                     theory=theory, skipped=dict(skipped))
+
+
+def seed_statistics(values, sems) -> tuple[float, float]:
+    """Mean over seeds and its standard error (one seed: its own sem). NaN values are dropped."""
+    values = np.asarray(values, dtype=float)
+    sems = np.asarray(sems, dtype=float)
+    keep = np.isfinite(values)
+    values, sems = values[keep], sems[keep]
+    if values.size == 0:
+        return float("nan"), float("nan")
+    if values.size == 1:
+        return float(values[0]), float(sems[0])
+    return float(values.mean()), float(values.std(ddof=1) / math.sqrt(values.size))
+
+
+@dataclass(frozen=True)
+class PowerLawFit:
+    """y ≃ prefactor · N^exponent from a weighted fit of ln y on ln N."""
+
+    exponent: float
+    exponent_sem: float
+    log_prefactor: float
+    log_prefactor_sem: float
+    chi2: float
+    dof: int
+    N: tuple
+
+
+def fit_power_law(N, y, y_sem) -> PowerLawFit:
+    """Weighted least squares ln y = p ln N + c, σ(ln y) = y_sem/y (see module docstring).
+
+    Points with a non-finite or non-positive y or y_sem are left out; at least 2 must remain.
+    """
+    N = np.asarray(N, dtype=float)
+    y = np.asarray(y, dtype=float)
+    y_sem = np.asarray(y_sem, dtype=float)
+    if not (N.shape == y.shape == y_sem.shape):
+        raise ValueError(f"N, y and y_sem must have the same length, got {N.size}, {y.size}, "
+                         f"{y_sem.size}")
+    keep = np.isfinite(y) & (y > 0) & np.isfinite(y_sem) & (y_sem > 0) & (N > 0)
+    if keep.sum() < 2:
+        raise ValueError(f"a power-law fit needs >= 2 sizes with positive values and sems, "
+                         f"got {int(keep.sum())}")
+    if np.unique(N[keep]).size < 2:
+        raise ValueError("a power-law fit needs >= 2 different N")
+    x, ly, sigma = np.log(N[keep]), np.log(y[keep]), y_sem[keep] / y[keep]
+    coefficients, covariance = np.polyfit(x, ly, 1, w=1.0 / sigma, cov="unscaled")
+    residual = ly - np.polyval(coefficients, x)
+    chi2 = float(np.sum((residual / sigma) ** 2))
+    dof = int(x.size - 2)
+    if dof > 0 and chi2 / dof > 1.0:
+        covariance = covariance * (chi2 / dof)
+    return PowerLawFit(exponent=float(coefficients[0]),
+                       exponent_sem=float(np.sqrt(covariance[0, 0])),
+                       log_prefactor=float(coefficients[1]),
+                       log_prefactor_sem=float(np.sqrt(covariance[1, 1])),
+                       chi2=chi2, dof=dof, N=tuple(int(n) for n in N[keep]))
+
+
+def _weighted_mean(values, sems) -> tuple[float, float]:
+    """Inverse-variance mean of the finite entries with positive sems (nan if none)."""
+    values = np.asarray(values, dtype=float)
+    sems = np.asarray(sems, dtype=float)
+    keep = np.isfinite(values) & np.isfinite(sems) & (sems > 0)
+    if not keep.any():
+        return float("nan"), float("nan")
+    w = 1.0 / sems[keep] ** 2
+    return float(np.sum(w * values[keep]) / w.sum()), float(1.0 / math.sqrt(w.sum()))
+
+
+def _paper_B() -> float | None:
+    """The paper's quoted theory B, if the theory module provides it."""
+    try:
+        from analysis import theory
+    except ImportError:
+        return None
+    value = getattr(theory, "B_PAPER", None)
+    return None if value is None else float(value)
+
+
+class SizeSweep:
+    """Per-N statistics over seeds and the size exponent of B·N^{6/d}.
+
+    compute(runs) takes RunResults (or run folders); results are the properties `sizes`
+    (one dict per N, summary layout), `exponent_fit` (PowerLawFit or None) and `summary`.
+    """
+
+    def __init__(self):
+        self._sizes = None
+        self._fit = None
+        self._fit_note = None
+        self._B = (float("nan"), float("nan"))
+        self._B_theory = None
+        self._skipped = {}
+
+    def compute(self, runs):
+        runs = [r if isinstance(r, RunResult) else load_run(r) for r in runs]
+        if not runs:
+            raise ValueError("runs must hold at least one run folder")
+        _check_same_settings(runs)
+        by_N = {}
+        for run in runs:
+            by_N.setdefault(run.N, []).append(run)
+        sizes = []
+        for N in sorted(by_N):
+            group = sorted(by_N[N], key=lambda r: r.seed)
+            seeds = [r.seed for r in group]
+            if len(set(seeds)) != len(seeds):
+                raise ValueError(f"runs: N = {N} has repeated seeds {seeds}")
+            entry = {"N": N, **{k: group[0].settings[k] for k in ("phi", "alpha")},
+                     "seeds": seeds,
+                     **{k: group[0].settings[k] for k in ("tau_end", "kappa",
+                                                           "steps_per_contact")}}
+            for key in QUANTITIES:
+                mean, sem = seed_statistics([r.values[key][0] for r in group],
+                                            [r.values[key][1] for r in group])
+                entry[key] = {"mean": mean, "sem": sem}
+                if key in group[0].theory:
+                    entry[f"{key}_theory"] = group[0].theory[key]
+            sizes.append(entry)
+        self._sizes = sizes
+        self._B_theory = next((s["B_theory"] for s in sizes if "B_theory" in s), None)
+
+        Ns = np.array([s["N"] for s in sizes], dtype=float)
+        B = np.array([s["B"]["mean"] for s in sizes])
+        B_sem = np.array([s["B"]["sem"] for s in sizes])
+        scale = Ns ** TAIL_SIZE_EXPONENT
+        try:
+            self._fit, self._fit_note = fit_power_law(Ns, B * scale, B_sem * scale), None
+        except ValueError as error:  # too few usable sizes: report why, keep the rest
+            self._fit, self._fit_note = None, str(error)
+        self._B = _weighted_mean(B, B_sem)
+        self._skipped = {str(r.path): r.skipped for r in runs if r.skipped}
+        return self
+
+    @property
+    def sizes(self) -> list[dict]:
+        self._require()
+        return self._sizes
+
+    @property
+    def exponent_fit(self) -> PowerLawFit | None:
+        self._require()
+        return self._fit
+
+    @property
+    def summary(self) -> dict:
+        self._require()
+        fit = self._fit
+        sweep = {
+            "exponent": {"mean": fit.exponent if fit else float("nan"),
+                         "sem": fit.exponent_sem if fit else float("nan")},
+            "exponent_theory": TAIL_SIZE_EXPONENT,
+            "B": {"mean": self._B[0], "sem": self._B[1]},  # inverse-variance mean over N
+            "B_theory": self._B_theory,
+            "B_paper": _paper_B(),
+            "chi2": fit.chi2 if fit else float("nan"),
+            "dof": fit.dof if fit else 0,
+            "N_fit": list(fit.N) if fit else [],
+        }
+        if self._fit_note:
+            sweep["note"] = self._fit_note
+        if self._skipped:  # why some quantities are null: run folder -> {group: reason}
+            sweep["skipped"] = self._skipped
+        return {"runs": self._sizes, "sweep": sweep}
+
+    def _require(self):
+        if self._sizes is None:
+            raise RuntimeError("call compute(runs) first")
+
+
+def _check_same_settings(runs):
+    first = runs[0]
+    for run in runs[1:]:
+        for key in SWEEP_SETTINGS:
+            a, b = first.settings[key], run.settings[key]
+            same = (np.allclose(a, b, rtol=1e-12, atol=0) if isinstance(a, (int, float))
+                    and isinstance(b, (int, float)) else a == b)
+            if not same:
+                raise ValueError(f"runs: setting {key!r} differs between {first.path} ({a}) "
+                                 f"and {run.path} ({b}); a sweep varies N only")
+
+
+def _finite_or_none(obj):
+    """JSON has no NaN/inf: write them as null."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite_or_none(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite_or_none(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return _finite_or_none(obj.item())
+    return obj
+
+
+def write_summary(summary: dict, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(_finite_or_none(summary), indent=1, allow_nan=False) + "\n")
+    return path
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m analysis.sweep", description=__doc__.split(
+        "\n")[0])
+    parser.add_argument("--runs", nargs="+", required=True, help="run folders (analysed)")
+    parser.add_argument("--out", required=True, help="summary JSON to write")
+    args = parser.parse_args(argv)
+    sweep = SizeSweep().compute(args.runs)
+    write_summary(sweep.summary, args.out)
+    fit = sweep.exponent_fit
+    if fit:
+        print(f"exponent of B N^3 vs N: {fit.exponent:.3f} ± {fit.exponent_sem:.3f} "
+              f"(theory {TAIL_SIZE_EXPONENT:g}; chi2/dof = {fit.chi2:.2f}/{fit.dof})")
+    else:
+        print(f"exponent not fitted: {sweep.summary['sweep']['note']}")
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,46 @@
+# Default sweep (what `snakemake --profile profiles/local` runs): a small N-sweep that finishes in
+# a few minutes on 2 cores and still shows the physics: Haff's law early on, the shear state at
+# N = 400 (k*_H < k0 < k*_perp), and the E ~ (t - t_e)^-2 tail with B N^3 growing as N^3.
+# Every key is checked against workflow/schemas/config.schema.yaml (descriptions and ranges there).
+# Units: sigma = m = T0 = 1.
+
+results: results/default          # everything below this folder. A run folder keeps one set of
+                                  # settings (the driver refuses to resume with others): after
+                                  # changing a run setting, use a new results folder.
+N: [100, 200, 400]                # disks per run (phi fixed)
+seeds: [1, 2]                     # initial states; means and sems are over seeds
+phi: 0.4                          # area fraction
+alpha: 0.85                       # restitution coefficient
+
+# Accuracy: contact fraction kappa = t_c*omega, steps per contact n_c = t_c/dt, and the
+# dashpot calibrated to the time step. preset: null uses kappa/steps_per_contact/calibrate
+# below; fast|balanced|precise takes them from `presets` (the preset wins). Measured at
+# N = 400 (README, benchmarks/bench_trade.py): distance of the collision rate / cooling rate
+# per collision from the kappa -> 0 limit, and the wall time to tau = 600 on one core:
+#   fast      -1.7 % / -0.7 %    3.5 s
+#   balanced  -0.9 % / -0.3 %   14 s
+#   precise   -0.5 % / -0.5 %   28 s
+preset: balanced
+kappa: 0.01
+steps_per_contact: 10
+calibrate: true
+presets:
+  fast:     {kappa: 0.02,  steps_per_contact: 5,  calibrate: true}
+  balanced: {kappa: 0.01,  steps_per_contact: 10, calibrate: true}
+  precise:  {kappa: 0.005, steps_per_contact: 10, calibrate: true}
+
+tau_end: 600                      # collisions per particle
+# snapshots (tau): >= 3 early ones (shear-mode growth, tau <= 50) and >= 3 late ones (T_e fit,
+# tau > 200) for the per-run analysis
+dump_tau: [1, 2, 5, 10, 20, 50, 100, 200, 300, 400, 500, 600]
+chunk_tau: null                   # null: driver default
+tau_fit_min: null                 # late-time fit windows start here; null: analysis default (200)
+
+ranks: 1                          # MPI ranks per run (1 is fastest below N ~ 4000)
+launcher: .venv/bin/mpiexec       # used when ranks > 1; relative to the project root
+
+figure_runs: [400]                # per-run figures (3, 4, 5, 7) for these N, first seed
+theory_figures: true              # figures 1, 2
+convergence:
+  enabled: false                  # stiffness-convergence check (driver convergence)
+  args: []

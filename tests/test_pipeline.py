@@ -1,0 +1,228 @@
+"""The Snakemake pipeline: lint, dry runs of the shipped configs (local and SLURM), refusal of
+bad configs, and an end-to-end run of config/test.yaml (CI runs it: ~1-3 min).
+
+Every snakemake call runs with --directory in a temporary folder, so the tests neither write
+into the project's results/ nor take the project's .snakemake lock. A call costs ~5-20 s
+(snakemake start-up and DAG building on a loaded 2-core machine).
+"""
+import json
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
+CONFIGS = {"default": [], "test": ["--configfile", str(ROOT / "config" / "test.yaml")],
+           "paper": ["--configfile", str(ROOT / "config" / "paper.yaml")]}
+# The only lint left: no conda env/container per rule. Justified: the project venv (pinned in
+# requirements.lock, built by scripts/bootstrap.sh) is the one environment of every rule.
+ACCEPTED_LINTS = {"Specify a conda environment or container for each rule."}
+
+
+@pytest.fixture
+def tmp_path():
+    """A private temporary folder. Not pytest's tmp_path: the machine's other pytest sessions
+    prune /tmp/pytest-of-<user>, which could delete it under a minutes-long snakemake run."""
+    path = Path(tempfile.mkdtemp(prefix="ihs_pipeline_test_"))
+    yield path
+    shutil.rmtree(path, ignore_errors=True)
+
+
+def snakemake(workdir, *args, timeout=300):
+    """Run snakemake from the project root with its working directory in `workdir`."""
+    command = [SNAKEMAKE, "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir),
+               *args]
+    return subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+
+
+def job_counts(output: str) -> dict:
+    """The 'Job stats' table of a dry run as {rule: count}."""
+    table = output.split("Job stats:", 1)[1].splitlines()
+    counts = {}
+    for line in table[3:]:  # header, rule of dashes, then rows until "total"
+        parts = line.split()
+        if len(parts) != 2 or not parts[1].isdigit():
+            break
+        counts[parts[0]] = int(parts[1])
+    return counts
+
+
+def first_job_block(output: str, rule: str) -> str:
+    match = re.search(rf"^(?:local)?rule {rule}:\n(.*?)(?:\n\n|\Z)", output, re.M | re.S)
+    assert match, f"no job of rule {rule} in the dry run"
+    return match.group(1)
+
+
+def resources_of(block: str) -> dict:
+    line = re.search(r"^\s*resources: (.*)$", block, re.M).group(1)
+    out = {}
+    for item in line.split(", "):
+        key, _, value = item.partition("=")
+        out[key] = int(value) if value.isdigit() else value
+    return out
+
+
+def test_lint_is_clean_but_for_the_justified_conda_lint(tmp_path):
+    result = snakemake(tmp_path, "--lint")
+    lints = set(re.findall(r"^    \* (.*?):?$", result.stdout + result.stderr, re.M))
+    assert lints, "expected the lint report (at least the conda lint)"
+    assert lints <= ACCEPTED_LINTS, f"unexpected lints: {lints - ACCEPTED_LINTS}"
+
+
+def test_default_config_dry_run_plans_every_run(tmp_path):
+    result = snakemake(tmp_path, "-n", "--profile", str(ROOT / "profiles" / "local"))
+    assert result.returncode == 0, result.stderr[-3000:]
+    counts = job_counts(result.stdout + result.stderr)
+    # config.yaml: N in {100, 200, 400} x seeds {1, 2}
+    expected = {"simulate": 6, "analyse": 6, "sweep": 1, "sweep_figures": 1, "theory_figures": 1,
+                "run_figures": 1, "config_snapshot": 1}
+    assert {rule: counts.get(rule) for rule in expected} == expected, result.stdout[-3000:]
+
+
+def test_test_config_dry_run_with_slurm_profile_renders_a_one_task_job(tmp_path):
+    from snakemake_executor_plugin_slurm.submit_string import get_submit_command
+
+    result = snakemake(tmp_path, "-n", "-p", "--profile", str(ROOT / "profiles" / "slurm"),
+                       *CONFIGS["test"])
+    assert result.returncode == 0, result.stderr[-3000:]
+    out = result.stdout + result.stderr
+    assert job_counts(out)["simulate"] == 4
+    block = first_job_block(out, "simulate")
+    resources = resources_of(block)
+    assert resources["tasks"] == 1 and not resources.get("mpi")  # plain job: mpi empty
+    # one rank: no launcher in front of python
+    shell = re.search(r"^Shell command: (.*)$", out, re.M).group(1)
+    assert "srun" not in shell.split("-m driver")[0]
+    sbatch = render_sbatch(get_submit_command, resources, threads=1)
+    assert "--ntasks=1" in sbatch and "--cpus-per-task=1" in sbatch
+
+
+def test_paper_config_with_mpi_renders_srun_and_ntasks(tmp_path):
+    """SLURM dry run of the paper config at 2 ranks per run.
+
+    No SLURM here: the dry run shows the resources and shell command the executor would get,
+    and the sbatch line is rendered by the executor plugin's own get_submit_command from those
+    resources (what cannot be checked: sbatch accepting it on a real cluster).
+    """
+    from snakemake_executor_plugin_slurm.submit_string import get_submit_command
+
+    result = snakemake(tmp_path, "-n", "-p", "--profile", str(ROOT / "profiles" / "slurm"),
+                       *CONFIGS["paper"], "--config", "ranks=2", "launcher=srun")
+    assert result.returncode == 0, result.stderr[-3000:]
+    out = result.stdout + result.stderr
+    counts = job_counts(out)
+    assert counts["simulate"] == 7 * 5  # 7 sizes x 5 seeds
+    block = first_job_block(out, "simulate")
+    resources = resources_of(block)
+    assert resources["tasks"] == 2 and resources["mpi"] == "srun"
+    assert resources["cpus_per_task"] == 1
+    assert re.search(r"srun -n 2 env PYTHONPATH=\S+ \S+python -m driver run", out)
+    import yaml
+    balanced = yaml.safe_load((ROOT / "config.yaml").read_text())["presets"]["balanced"]
+    # the 'balanced' preset of config.yaml was applied
+    assert (f"--kappa {balanced['kappa']} --steps-per-contact {balanced['steps_per_contact']} "
+            f"--calibrate {'yes' if balanced['calibrate'] else 'no'}") in out
+    # threads (= ranks, the local core count) is printed only when > 1; sbatch ignores it here
+    # because cpus_per_task = 1 is set: one core per MPI task
+    threads = re.search(r"^\s*threads: (\d+)$", block, re.M)
+    sbatch = render_sbatch(get_submit_command, resources, int(threads.group(1)) if threads else 2)
+    assert "--ntasks=2" in sbatch and "--cpus-per-task=1" in sbatch
+    assert "-t 720" in sbatch and "--mem-per-cpu 1000" in sbatch
+    assert "-p 'CHANGE_ME'" in sbatch
+
+
+class _Resources(dict):
+    __getattr__ = dict.__getitem__
+
+
+class _StubJob:
+    def __init__(self, resources, threads):
+        self.resources = _Resources(resources)
+        self.threads = threads
+
+
+def render_sbatch(get_submit_command, resources, threads):
+    params = {"run_uuid": "uuid", "slurm_logfile": "slurm.log", "comment_str": "rule_simulate",
+              "account": f"-A '{resources.get('slurm_account', '')}'",
+              "partition": f"-p '{resources.get('slurm_partition', '')}'", "workdir": "/work"}
+    resources = {k: v for k, v in resources.items() if v != "<TBD>"}
+    return get_submit_command(_StubJob(resources, threads), params)
+
+
+@pytest.mark.parametrize("override, field", [
+    (["phi=0.9"], "phi"),                      # schema: above 0.75
+    (["dump_tau=[1, 20]"], "dump_tau"),        # cross-field: beyond tau_end = 10
+])
+def test_bad_config_is_refused_naming_the_field(tmp_path, override, field):
+    result = snakemake(tmp_path, "-n", *CONFIGS["test"], "--config", *override)
+    assert result.returncode != 0
+    assert f"'{field}'" in result.stdout + result.stderr
+    assert not (tmp_path / "results").exists()  # refused before anything ran
+
+
+# ---------------------------------------------------------------- end to end
+
+def _driver_and_analysis_missing():
+    for module in ("driver/__main__.py", "analysis/analyse.py", "analysis/figures/run_figures.py",
+                   "analysis/figures/theory_figures.py"):
+        if not (ROOT / module).is_file():
+            return f"{module} does not exist yet"
+    return None
+
+
+@pytest.mark.skipif(_driver_and_analysis_missing() is not None,
+                    reason=f"needs the driver and analysis CLIs: {_driver_and_analysis_missing()}")
+def test_test_config_end_to_end_then_nothing_to_do_and_resume(tmp_path):
+    """simulate -> analyse -> figures -> summary on config/test.yaml (~1-5 min on 2 cores)."""
+    profile = ["--profile", str(ROOT / "profiles" / "local")]
+    # A run killed part-way: start N = 30, seed 1 with the exact command the pipeline will use
+    # (from the dry run) and stop it after 2 chunks, leaving a checkpoint and no marker.
+    plan = snakemake(tmp_path, "-n", "-p", *profile, *CONFIGS["test"])
+    assert plan.returncode == 0, plan.stderr[-3000:]
+    command = re.search(r"(env PYTHONPATH=\S+ \S+ -m driver run .*?--out results/test/runs/N30/"
+                        r"seed1 .*?) >", plan.stdout + plan.stderr).group(1)
+    killed = subprocess.run(f"{command} --stop-after-chunks 2", shell=True, cwd=tmp_path,
+                            capture_output=True, text=True, timeout=300)
+    assert killed.returncode == 0, killed.stderr[-3000:]
+    run_folder = tmp_path / "results" / "test" / "runs" / "N30" / "seed1"
+    assert json.loads((run_folder / "run.json").read_text())["status"] != "complete"
+
+    result = snakemake(tmp_path, *profile, *CONFIGS["test"], timeout=900)
+    assert result.returncode == 0, result.stderr[-5000:]
+    results = tmp_path / "results" / "test"
+
+    summary = json.loads((results / "summary.json").read_text())
+    from analysis.sweep import QUANTITIES
+    assert [run["N"] for run in summary["runs"]] == [30, 60]
+    for run in summary["runs"]:
+        assert run["seeds"] == [1, 2]
+        for key in QUANTITIES:
+            assert set(run[key]) == {"mean", "sem"}
+        for key in ("phi", "alpha", "tau_end", "kappa", "steps_per_contact"):
+            assert key in run
+    assert set(summary["sweep"]["exponent"]) == {"mean", "sem"}
+    # tau_fit_min = 3 reached the analysis: the tail was fitted even in these short runs
+    assert all(run["B"]["mean"] is not None for run in summary["runs"])
+    for stem in ("fig6_sweep",):
+        assert (results / "figures" / f"{stem}.png").is_file()
+        assert (results / "figures" / f"{stem}.pdf").is_file()
+    assert list((results / "figures" / "theory").glob("*.png"))
+    assert list((results / "figures" / "runs" / "N60_seed1").glob("*.png"))
+    snapshot = (results / "config.yaml").read_text()
+    assert "seeds: [1, 2]" in snapshot and "kappa: 0.05" in snapshot
+    run_json = json.loads((results / "runs" / "N30" / "seed1" / "run.json").read_text())
+    assert run_json["seed"] == 1 and run_json["status"] == "complete"
+
+    # reproducibility: the same config again has nothing to do
+    again = snakemake(tmp_path, "-n", *profile, *CONFIGS["test"])
+    assert again.returncode == 0
+    assert "Nothing to be done" in again.stdout + again.stderr
+
+    # the killed run was resumed from its checkpoint, not restarted (snakemake left its folder)
+    log = (results / "logs" / "simulate" / "N30_seed1.log").read_text()
+    assert "resumed" in log, log[-2000:]

@@ -1,0 +1,210 @@
+"""analysis.sweep (per-N statistics, the B·N³ exponent) and figure 6 (analysis.figures.sweep_figures).
+
+The runs are synthetic folders: run.json with the settings and analysis.json with planted
+quantities, so every expected number is known by construction.
+"""
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from analysis import sweep as sw
+
+SETTINGS = {"phi": 0.4, "alpha": 0.85, "tau_end": 600, "kappa": 0.01, "steps_per_contact": 50}
+B_PLANTED = 1.3e-5  # N-independent, as the theory says
+
+
+def write_run(folder, N, seed, values, sems=None, theory=None, settings=None, drop=(),
+              skipped=None):
+    """A run folder with run.json and analysis.json ({"value", "sem", "window", "theory"})."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    run = {"N": N, "seed": seed, **SETTINGS, **(settings or {}), "status": "complete"}
+    (folder / "run.json").write_text(json.dumps(run))
+    analysis = {}
+    for key in sw.QUANTITIES:
+        if key in drop:
+            continue
+        analysis[key] = {"value": values.get(key, 1.0), "sem": (sems or {}).get(key, 0.1),
+                         "window": [200, 600], "theory": (theory or {}).get(key)}
+    analysis["skipped"] = skipped or {}
+    (folder / "analysis.json").write_text(json.dumps(analysis))
+    return folder
+
+
+def planted_sweep(tmp_path, Ns=(100, 150, 200, 300, 400), seeds=(1, 2, 3, 4), rel_noise=0.05,
+                  rng_seed=3):
+    """B = B_PLANTED·(1 + noise) per seed; each run reports sem = rel_noise·B."""
+    rng = np.random.default_rng(rng_seed)
+    folders = []
+    for N in Ns:
+        for seed in seeds:
+            B = B_PLANTED * (1 + rel_noise * rng.standard_normal())
+            folders.append(write_run(tmp_path / f"N{N}" / f"seed{seed}", N, seed,
+                                     {"B": B, "t_e": -50.0 + seed},
+                                     {"B": rel_noise * B_PLANTED},
+                                     theory={"B": 1.34e-5, "E_over_T": 4.14}))
+    return folders
+
+
+def test_planted_N_cubed_gives_exponent_three_within_its_error(tmp_path):
+    result = sw.SizeSweep().compute(planted_sweep(tmp_path))
+    exponent = result.summary["sweep"]["exponent"]
+    # 3 standard errors: a 0.3 % false-alarm rate for a correct error estimate
+    assert abs(exponent["mean"] - 3.0) < 3 * exponent["sem"]
+    # the error is meaningful: ~ 5 %/sqrt(4 seeds) per point over ln N spanning 1.4
+    assert 0.005 < exponent["sem"] < 0.2
+    assert result.summary["sweep"]["exponent_theory"] == 3.0
+
+
+def test_exact_power_law_is_recovered_with_the_textbook_slope_error():
+    N = np.array([100, 200, 400, 800], dtype=float)
+    s = 0.02  # the same relative sem on every point
+    fit = sw.fit_power_law(N, 7.0 * N**2.5, s * 7.0 * N**2.5)
+    assert_allclose(fit.exponent, 2.5, rtol=1e-12)
+    assert_allclose(np.exp(fit.log_prefactor), 7.0, rtol=1e-10)
+    assert fit.chi2 < 1e-20 and fit.dof == 2
+    # equal weights: sem(slope) = s / sqrt(sum (x - mean x)^2), no Birge inflation (chi2 = 0)
+    x = np.log(N)
+    assert_allclose(fit.exponent_sem, s / np.sqrt(np.sum((x - x.mean()) ** 2)), rtol=1e-10)
+
+
+def test_scatter_beyond_the_sems_inflates_the_error():
+    N = np.array([100, 200, 400, 800], dtype=float)
+    y = N**3 * np.array([1.0, 1.3, 0.8, 1.2])  # 20 % scatter
+    tight = sw.fit_power_law(N, y, 0.01 * y)     # sems claim 1 %
+    assert tight.chi2 / tight.dof > 1
+    x = np.log(N)
+    bare = 0.01 / np.sqrt(np.sum((x - x.mean()) ** 2))
+    assert_allclose(tight.exponent_sem, bare * np.sqrt(tight.chi2 / tight.dof), rtol=1e-10)
+
+
+def test_mean_and_sem_over_seeds(tmp_path):
+    folders = [write_run(tmp_path / f"s{i}", 200, i, {"E_over_T": v})
+               for i, v in enumerate([1.0, 2.0, 3.0, 4.0], start=1)]
+    size = sw.SizeSweep().compute(folders).sizes[0]
+    # values 1..4: mean 2.5, sample variance 5/3, sem = sqrt(5/3 / 4)
+    assert_allclose(size["E_over_T"]["mean"], 2.5)
+    assert_allclose(size["E_over_T"]["sem"], math.sqrt(5.0 / 12.0))
+    assert size["seeds"] == [1, 2, 3, 4]
+
+
+def test_one_seed_reports_its_own_sem(tmp_path):
+    folder = write_run(tmp_path / "r", 100, 1, {"B": 2e-5}, {"B": 3e-6})
+    size = sw.SizeSweep().compute([folder]).sizes[0]
+    assert size["B"] == {"mean": 2e-5, "sem": 3e-6}
+
+
+def test_summary_has_every_key_and_settings(tmp_path):
+    out = tmp_path / "summary.json"
+    sw.main(["--runs", *map(str, planted_sweep(tmp_path, Ns=(100, 200), seeds=(1, 2))),
+             "--out", str(out)])
+    summary = json.loads(out.read_text())
+    assert set(summary) == {"runs", "sweep"}
+    assert [r["N"] for r in summary["runs"]] == [100, 200]
+    for run in summary["runs"]:
+        for key in sw.QUANTITIES:
+            assert set(run[key]) == {"mean", "sem"}
+        for key in ("N", "phi", "alpha", "seeds", "tau_end", "kappa", "steps_per_contact"):
+            assert key in run
+        assert run["B_theory"] == 1.34e-5 and run["E_over_T_theory"] == 4.14
+        assert "T_bar_theory" not in run  # no theory value given: no key
+    assert set(summary["sweep"]["exponent"]) == {"mean", "sem"}
+
+
+def test_missing_quantity_is_a_clear_error(tmp_path):
+    folder = write_run(tmp_path / "r", 100, 1, {}, drop=("B", "t_e"))
+    with pytest.raises(ValueError, match=r"lacks the quantities \['t_e', 'B'\]"):
+        sw.SizeSweep().compute([folder])
+
+
+def test_quantity_of_a_skipped_group_is_null_with_the_reason(tmp_path):
+    reason = "no record with τ >= 200 (last τ = 10)"
+    folder = write_run(tmp_path / "r", 100, 1, {}, drop=("B", "t_e"), skipped={"tail": reason})
+    summary = sw.SizeSweep().compute([folder]).summary
+    assert np.isnan(summary["runs"][0]["B"]["mean"])
+    assert summary["sweep"]["skipped"] == {str(folder): {"tail": reason}}
+
+
+def test_reference_with_its_own_sem_is_not_a_theory_value(tmp_path):
+    # analysis.json compares T_e_from_omega with the measured T_e_fit ("theory_sem" set)
+    folder = write_run(tmp_path / "r", 100, 1, {}, theory={"T_e_from_omega": 0.5})
+    data = json.loads((folder / "analysis.json").read_text())
+    data["T_e_from_omega"]["theory_sem"] = 0.01
+    (folder / "analysis.json").write_text(json.dumps(data))
+    assert "T_e_from_omega_theory" not in sw.SizeSweep().compute([folder]).sizes[0]
+
+
+def test_missing_analysis_file_is_a_clear_error(tmp_path):
+    folder = write_run(tmp_path / "r", 100, 1, {})
+    (folder / "analysis.json").unlink()
+    with pytest.raises(ValueError, match="analysis.json does not exist"):
+        sw.load_run(folder)
+
+
+def test_missing_setting_is_a_clear_error(tmp_path):
+    folder = write_run(tmp_path / "r", 100, 1, {})
+    run = json.loads((folder / "run.json").read_text())
+    del run["kappa"]
+    (folder / "run.json").write_text(json.dumps(run))
+    with pytest.raises(ValueError, match="no setting 'kappa'"):
+        sw.load_run(folder)
+
+
+def test_runs_with_different_phi_are_refused(tmp_path):
+    a = write_run(tmp_path / "a", 100, 1, {})
+    b = write_run(tmp_path / "b", 200, 1, {}, settings={"phi": 0.3})
+    with pytest.raises(ValueError, match="setting 'phi' differs"):
+        sw.SizeSweep().compute([a, b])
+
+
+def test_no_runs_is_refused():
+    with pytest.raises(ValueError, match="runs must hold at least one"):
+        sw.SizeSweep().compute([])
+
+
+def test_unmeasured_B_leaves_exponent_null_with_a_note(tmp_path):
+    # e.g. runs too short for a tail: B is null in analysis.json
+    folders = [write_run(tmp_path / f"N{N}", N, 1, {"B": None}) for N in (30, 60)]
+    out = sw.write_summary(sw.SizeSweep().compute(folders).summary, tmp_path / "s.json")
+    summary = json.loads(out.read_text())  # valid JSON: NaN written as null
+    assert summary["sweep"]["exponent"] == {"mean": None, "sem": None}
+    assert "power-law fit needs" in summary["sweep"]["note"]
+
+
+def test_properties_before_compute_are_an_error():
+    with pytest.raises(RuntimeError, match="compute"):
+        sw.SizeSweep().summary
+
+
+# ---------------------------------------------------------------- figure 6
+
+def write_timeseries(folder, N, B, t_e):
+    """E(t) = B N^3 / (t - t_e)^2 on a log grid, in the timeseries.csv columns."""
+    t = np.geomspace(1.0, 1e5, 60)
+    E = B * N**3 / (t - t_e) ** 2
+    tau = np.linspace(0.0, 600.0, t.size)
+    header = "step,t_sim,t,tau,omega,E,lambda,kappa,collisions,dissipated"
+    rows = [header] + [f"{i},{ti},{ti},{taui},1,{Ei},1,0.01,{taui * N / 2},0"
+                       for i, (ti, taui, Ei) in enumerate(zip(t, tau, E))]
+    (Path(folder) / "timeseries.csv").write_text("\n".join(rows) + "\n")
+
+
+def test_sweep_figure_writes_png_and_pdf(tmp_path):
+    from analysis.figures import sweep_figures
+
+    folders = planted_sweep(tmp_path, Ns=(100, 200, 400), seeds=(1, 2))
+    for folder in folders:
+        N = json.loads((folder / "run.json").read_text())["N"]
+        write_timeseries(folder, N, B_PLANTED, -50.0)
+    summary_path = sw.write_summary(sw.SizeSweep().compute(folders).summary,
+                                    tmp_path / "summary.json")
+    stem = tmp_path / "fig" / "fig6_sweep"
+    sweep_figures.main(["--summary", str(summary_path), "--runs", *map(str, folders),
+                        "--out", str(stem)])
+    for suffix in (".png", ".pdf"):
+        path = stem.with_suffix(suffix)
+        assert path.is_file() and path.stat().st_size > 1000

@@ -1,0 +1,16 @@
+# Per-run analysis: RUN/analysis.json (fields, fits, theory values) from the finished run.
+
+
+rule analyse:
+    input:
+        marker=f"{RESULTS}/runs/N{{N}}/seed{{seed}}/run.complete",
+    output:
+        f"{RESULTS}/runs/N{{N}}/seed{{seed}}/analysis.json",
+    log:
+        f"{RESULTS}/logs/analyse/N{{N}}_seed{{seed}}.log",
+    params:
+        run=lambda wc: run_dir(wc.N, wc.seed),
+        options=analysis_options(),
+        py=PY,
+    shell:
+        "{params.py} -m analysis.analyse {params.run} {params.options} > {log} 2>&1"

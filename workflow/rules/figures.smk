@@ -1,0 +1,69 @@
+# Figures: theory (1, 2), per run (3, 4, 5, 7) and the sweep (6). PNG + PDF each.
+
+
+localrules:
+    sweep_figures,
+    theory_figures,
+
+
+rule theory_figures:
+    output:
+        report(
+            directory(f"{RESULTS}/figures/theory"),
+            patterns=["{name}.png"],
+            caption="../report/theory_figures.rst",
+            category="Theory",
+        ),
+    log:
+        f"{RESULTS}/logs/figures/theory.log",
+    params:
+        phi=config["phi"],
+        alpha=config["alpha"],
+        N=figure_N(),
+        py=PY,
+    shell:
+        "{params.py} -m analysis.figures.theory_figures --out {output}"
+        " --phi {params.phi} --alpha {params.alpha} --N {params.N} > {log} 2>&1"
+
+
+rule run_figures:
+    input:
+        marker=f"{RESULTS}/runs/N{{N}}/seed{{seed}}/run.complete",
+        analysis=f"{RESULTS}/runs/N{{N}}/seed{{seed}}/analysis.json",
+    output:
+        report(
+            directory(f"{RESULTS}/figures/runs/N{{N}}_seed{{seed}}"),
+            patterns=["{name}.png"],
+            caption="../report/run_figures.rst",
+            category="Runs",
+            subcategory="N = {N}, seed {seed}",
+        ),
+    log:
+        f"{RESULTS}/logs/figures/N{{N}}_seed{{seed}}.log",
+    params:
+        run=lambda wc: run_dir(wc.N, wc.seed),
+        py=PY,
+    shell:
+        "{params.py} -m analysis.figures.run_figures {params.run} --out {output} > {log} 2>&1"
+
+
+rule sweep_figures:
+    input:
+        summary=f"{RESULTS}/summary.json",
+        markers=[f"{d}/run.complete" for d in all_run_dirs()],
+    output:
+        png=report(
+            f"{RESULTS}/figures/fig6_sweep.png",
+            caption="../report/fig6.rst",
+            category="Sweep",
+        ),
+        pdf=f"{RESULTS}/figures/fig6_sweep.pdf",
+    log:
+        f"{RESULTS}/logs/figures/fig6.log",
+    params:
+        runs=" ".join(all_run_dirs()),
+        stem=lambda wc, output: output.png[: -len(".png")],
+        py=PY,
+    shell:
+        "{params.py} -m analysis.figures.sweep_figures --summary {input.summary}"
+        " --runs {params.runs} --out {params.stem} > {log} 2>&1"

@@ -1,0 +1,35 @@
+# One simulation per N x seed. The run folder is NOT a snakemake output: the driver checkpoints
+# into it and resumes by itself when the same command is rerun, so snakemake must never delete
+# it. The output is a marker written only after run.json says "status": "complete"; a killed job
+# leaves no marker, and the rerun resumes from the checkpoint.
+
+
+rule simulate:
+    input:
+        # A rebuilt plugin (newer .so) reruns this rule, but the driver keeps a complete run
+        # folder as it is: after a real plugin change, use a new results folder. (Not ancient():
+        # with snakemake 9.27 an ancient input whose producer must run stops the DAG there.)
+        plugin=PLUGIN,
+    output:
+        marker=f"{RESULTS}/runs/N{{N}}/seed{{seed}}/run.complete",
+    log:
+        f"{RESULTS}/logs/simulate/N{{N}}_seed{{seed}}.log",
+    params:
+        run=lambda wc: run_dir(wc.N, wc.seed),
+        settings=driver_settings(),
+        mpi=mpi_prefix,
+        py=PY,
+    threads: RANKS  # one core per rank (the scheduler's count); SLURM: cpus_per_task=1 below
+    resources:
+        tasks=RANKS,
+        mpi=launcher() if RANKS > 1 else "",
+        cpus_per_task=1,
+    shell:
+        # OMP_NUM_THREADS=1: one thread per rank (snakemake would export threads = ranks).
+        # The marker is written only if run.json reports "status": "complete".
+        "OMP_NUM_THREADS=1 {params.mpi} {params.py} -m driver run --plugin {input.plugin}"
+        " --out {params.run} --N {wildcards.N} --seed {wildcards.seed} {params.settings}"
+        " > {log} 2>&1"
+        " && grep -Eq '\"status\"[[:space:]]*:[[:space:]]*\"complete\"' {params.run}/run.json"
+        " && echo complete > {output.marker}"
+        " || {{ echo 'simulate: driver failed or run.json not complete (rerun to resume)' >> {log}; exit 1; }}"

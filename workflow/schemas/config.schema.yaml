@@ -1,0 +1,127 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: ihs-vortex pipeline configuration
+description: >
+  Settings of one N-sweep of freely cooling inelastic hard disks (units sigma = m = T0 = 1).
+  Snakemake validates the merged config against this schema before any job is planned, so a
+  bad value is refused with a message naming the field. Ranges follow the physics: phi is a
+  2D packing fraction below random close packing, alpha a restitution coefficient, kappa the
+  contact fraction t_c*omega (hard-disk limit kappa -> 0), steps_per_contact the integration
+  resolution n_c = t_c/dt.
+type: object
+additionalProperties: false
+required: [results, N, seeds, phi, alpha, kappa, steps_per_contact, tau_end, dump_tau, ranks, launcher]
+
+properties:
+  results:
+    type: string
+    minLength: 1
+    description: Results folder (relative to the working directory, or absolute). Everything a run writes goes below it.
+  N:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: integer, minimum: 2}
+    description: Numbers of disks, one simulation per N and seed (phi fixed, so the box side grows as N^(1/2)).
+  seeds:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: integer, minimum: 0}
+    description: Random seeds of the initial states (positions and Maxwellian velocities); statistics over seeds.
+  phi:
+    type: number
+    exclusiveMinimum: 0
+    maximum: 0.75
+    description: Area (packing) fraction N*pi/(4 L^2), in (0, 0.75].
+  alpha:
+    type: number
+    exclusiveMinimum: 0
+    maximum: 1
+    description: Coefficient of normal restitution, in (0, 1].
+  preset:
+    type: [string, "null"]
+    enum: [null, fast, balanced, precise]
+    default: null
+    description: >
+      Accuracy preset. null uses kappa, steps_per_contact and calibrate as given; a name takes
+      them from the `presets` table instead (the preset wins over the top-level values).
+  presets:
+    type: object
+    description: Accuracy presets, name -> {kappa, steps_per_contact, calibrate} (measured in README).
+    additionalProperties: false
+    patternProperties:
+      "^(fast|balanced|precise)$":
+        type: object
+        additionalProperties: false
+        required: [kappa, steps_per_contact, calibrate]
+        properties:
+          kappa: {type: number, exclusiveMinimum: 0, maximum: 0.1}
+          steps_per_contact: {type: integer, minimum: 5}
+          calibrate: {type: boolean}
+  kappa:
+    type: number
+    exclusiveMinimum: 0
+    maximum: 0.1
+    description: Contact fraction t_c*omega (contact time over mean free time), in (0, 0.1]; hard disks are kappa -> 0 (the driver's limit, driver/settings.py MAX_KAPPA).
+  calibrate:
+    type: boolean
+    default: false
+    description: Dashpot calibrated to the time step so the discrete collision has restitution alpha (pair_style ihs/disk calibrate yes).
+  steps_per_contact:
+    type: integer
+    minimum: 5
+    description: Time steps per contact duration n_c = t_c/dt, >= 5.
+  tau_end:
+    type: number
+    exclusiveMinimum: 0
+    description: Length of each run in collisions per particle tau, > 0.
+  dump_tau:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: number, exclusiveMinimum: 0}
+    description: Values of tau at which particle snapshots are dumped (each in (0, tau_end]).
+  chunk_tau:
+    type: [number, "null"]
+    exclusiveMinimum: 0
+    default: null
+    description: Largest tau interval between velocity rescalings/records; null leaves the driver default.
+  tau_fit_min:
+    type: [number, "null"]
+    exclusiveMinimum: 0
+    default: null
+    description: >
+      Start (in tau) of the late-time fit windows of the per-run analysis (T_e, the t^-2 tail);
+      null leaves the analysis default (tau > 200, SCIENCE.md). Must be below tau_end.
+  ranks:
+    type: integer
+    minimum: 1
+    description: MPI ranks per simulation (one core each). At N < ~4000, 1 is fastest.
+  launcher:
+    type: string
+    minLength: 1
+    description: >
+      MPI launcher used when ranks > 1 (a relative path is taken from the project root,
+      e.g. .venv/bin/mpiexec; the SLURM profile sets srun).
+  figure_runs:
+    type: array
+    uniqueItems: true
+    items: {type: integer, minimum: 2}
+    default: []
+    description: Values of N (each one of N) whose first-seed run gets the per-run figures (3, 4, 5, 7).
+  theory_figures:
+    type: boolean
+    default: true
+    description: Draw the theory figures (1, 2) for phi, alpha and the largest N in the list.
+  convergence:
+    type: object
+    additionalProperties: false
+    default: {enabled: false}
+    description: Stiffness-convergence check (`python -m driver convergence`); off unless enabled.
+    properties:
+      enabled: {type: boolean, default: false}
+      args:
+        type: array
+        items: {type: string}
+        default: []
+        description: Extra command-line arguments passed to `python -m driver convergence`.
