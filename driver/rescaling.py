@@ -172,12 +172,20 @@ class CollisionRateModel:
         return [self.collision_sum, self.exposure_sum]
 
 
+# The omega rule keeps the collision rate, so when nearly all the energy sits in a collective
+# flow that hardly collides (a late, strongly sheared small system), it would inflate the sim
+# velocities without bound until atoms jump across the box ("Lost atoms", seen at N = 100,
+# tau ~ 800). The sim energy is capped here instead: the realised kappa then falls below the
+# set one, which the time series shows.
+MAX_ENERGY_OVER_T_REF = 50.0
+
+
 def rescaling_factor(rule: str, *, omega_ref: float, T_ref: float, omega_sim: float,
                      energy_sim: float) -> float:
     """The factor s for the chosen rule (see the module docstring); omega_sim is the predicted
     current collision rate of the simulation."""
     if rule == "omega":
-        return omega_ref / omega_sim
+        return min(omega_ref / omega_sim, math.sqrt(MAX_ENERGY_OVER_T_REF * T_ref / energy_sim))
     if rule == "energy":
         return math.sqrt(T_ref / energy_sim)
     if rule == "none":

@@ -37,6 +37,12 @@ TIMESERIES_COLUMNS = ("step", "t_sim", "t", "tau", "omega", "E", "lambda", "kapp
                       "collisions", "dissipated")
 FRAME_COLUMNS = ("file", "step", "tau", "t", "lambda", "E")
 KAPPA_MEAN_FROM_TAU = 1.0     # the realised-κ summary skips the start (few collisions, noisy)
+# A gas whose collisions per unit sqrt(E)·time (smoothed over ~2 collisions per particle) fell
+# below 1/100 of the Maxwell gas's has stopped colliding: its energy sits in a flow of lanes
+# that slide past each other (seen at N = 100, φ = 0.4, α = 0.85 after τ ≈ 800). Going on would
+# cost steps without bound; the run ends there and says why. (The shear state lowers the ratio
+# by ~2.5 only.)
+STALL_RATIO = 0.01
 
 
 class RunRefused(ValueError):
@@ -218,7 +224,10 @@ class CoolingRun:
         summary = {"tau_reached": self.tau, "t_reached": self.rescaling.time,
                    "E_reached": self.energy, "lambda_reached": self.rescaling.lambda_,
                    "steps": self.scene.step, "chunks": self.chunk,
-                   "kappa_realised_mean": kappa_mean, "wall_seconds_last_session": wall}
+                   "kappa_realised_mean": kappa_mean, "wall_seconds_last_session": wall,
+                   "stop_reason": getattr(self, "stop_reason", "reached the stop criterion")}
+        if hasattr(self, "stop_reason"):
+            self._say(f"{self.out}: {self.stop_reason}")
         self.scene.log(f"driver: complete at tau = {self.tau:.6g}, realised kappa "
                        f"(mean over tau > {KAPPA_MEAN_FROM_TAU}) = {kappa_mean:.6g}")
         self._write_run_json("complete", summary)
@@ -229,6 +238,11 @@ class CoolingRun:
     def _finished(self) -> bool:
         s = self.settings
         if s.tau_end is not None and self.tau >= s.tau_end - self._tolerance:
+            return True
+        if self.rate_model.ratio < STALL_RATIO * s.omega0 / math.sqrt(s.T0):
+            self.stop_reason = (f"stalled at tau = {self.tau:.6g}: the gas stopped colliding "
+                                f"(omega/sqrt(E) fell below {STALL_RATIO:g} of its initial value; "
+                                f"the energy is in a collision-free flow)")
             return True
         if s.t_end is not None and self.rescaling.time >= s.t_end:
             return True

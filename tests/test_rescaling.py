@@ -133,3 +133,12 @@ def test_rescaling_rules():
     assert rescaling_factor("none", **kw) == 1.0
     with pytest.raises(ValueError, match="rescale rule"):
         rescaling_factor("temperature", **kw)
+
+
+def test_omega_rule_caps_the_sim_energy():
+    # a gas that hardly collides (omega_sim tiny) must not be inflated without bound
+    from driver.rescaling import MAX_ENERGY_OVER_T_REF, rescaling_factor
+    s = rescaling_factor("omega", omega_ref=4.0, T_ref=1.0, omega_sim=1e-6, energy_sim=2.0)
+    assert abs(s * s * 2.0 - MAX_ENERGY_OVER_T_REF) < 1e-9
+    # an ordinary gas is rescaled to the reference collision rate exactly
+    assert rescaling_factor("omega", omega_ref=4.0, T_ref=1.0, omega_sim=3.2, energy_sim=0.8) == 4.0 / 3.2

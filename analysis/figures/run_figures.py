@@ -178,13 +178,16 @@ def plot_haff(timeseries, phi, alpha, haff_tau_max=analyse.HAFF_TAU_MAX, ax=None
 
 
 def plot_shear_growth(frames, phi, alpha, growth_tau_max=analyse.GROWTH_TAU_MAX, ax=None):
-    """Measured early-time z⊥(k) against γ0 − D⊥k²; None when there are < 3 early dumps."""
+    """Measured early-time z⊥(k) against γ0 − D⊥k²; None when there are < 3 early dumps or
+    fewer than 2 unstable wave numbers (N below ~200 at φ = 0.4: nothing to fit a line to)."""
     from analysis import theory
 
     early = [f for f in frames if f.tau <= growth_tau_max]
     if len(early) < 3:
         return None
     k, amplitudes = analyse.transverse_mode_history(early, phi, alpha)
+    if len(set(np.round(np.asarray(k, dtype=float), 12))) < 2:
+        return None
     growth = fits.fit_growth_rates([f.tau for f in early], amplitudes, k)
     fig, ax = _new_axes(ax)
     ax.errorbar(k, growth.z, yerr=growth.z_sem, fmt="o", color="C0",
