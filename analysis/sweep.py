@@ -46,6 +46,7 @@ QUANTITIES = ("shear_amplitude_over_v0", "E_over_T", "T_e_fit", "T_e_from_omega"
               "dT_dn_ratio", "T_bar", "E", "v0")
 # Settings that must agree between all runs of one sweep (phi, alpha fixed; N varies).
 SWEEP_SETTINGS = ("phi", "alpha", "tau_end", "kappa", "steps_per_contact")
+STALL_EXCLUDED = ("B", "t_e")      # quantities of the tail, meaningless once collisions stop
 DIMENSION = 2
 TAIL_SIZE_EXPONENT = 6.0 / DIMENSION  # E tail amplitude ∝ N^{6/d} (x = D⊥k0² ∝ N^{-2/d})
 
@@ -101,9 +102,17 @@ def load_run(run_dir) -> RunResult:
             reference = reference.get("value")
         if reference is not None and "theory_sem" not in entry:
             theory[key] = float(reference)
+    skipped = dict(skipped)
+    stop = str(settings.get("stop_reason", ""))
+    if stop.startswith("stalled"):
+        # the gas stopped colliding before tau_end: E no longer follows a (t - t_e)^-2 tail,
+        # so this run does not enter B, t_e or the N^3 fit (the other quantities stay, measured)
+        for key in STALL_EXCLUDED:
+            values[key] = (float("nan"), float("nan"))
+        skipped["tail"] = stop
     return RunResult(path=run_dir, N=int(settings["N"]), seed=int(settings["seed"]),
                      settings={k: settings[k] for k in SWEEP_SETTINGS}, values=values,
-                     theory=theory, skipped=dict(skipped))
+                     theory=theory, skipped=skipped)
 
 
 def seed_statistics(values, sems) -> tuple[float, float]:

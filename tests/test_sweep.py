@@ -208,3 +208,16 @@ def test_sweep_figure_writes_png_and_pdf(tmp_path):
     for suffix in (".png", ".pdf"):
         path = stem.with_suffix(suffix)
         assert path.is_file() and path.stat().st_size > 1000
+
+
+def test_stalled_runs_do_not_enter_the_tail_fit(tmp_path):
+    # a run that stopped colliding (driver stop_reason "stalled ...") keeps its measured state
+    # but not B or t_e; the N^3 fit then uses the other sizes only
+    folders = planted_sweep(tmp_path, Ns=(200, 300, 400), seeds=(1, 2))
+    stalled = write_run(tmp_path / "N100" / "seed1", 100, 1, {"B": 10.0, "t_e": 1e17},
+                        settings={"stop_reason": "stalled at tau = 724: the gas stopped colliding"})
+    summary = sw.SizeSweep().compute(folders + [stalled]).summary
+    small = summary["runs"][0]
+    assert small["N"] == 100 and np.isnan(small["B"]["mean"]) and np.isnan(small["t_e"]["mean"])
+    assert 100 not in summary["sweep"]["N_fit"]
+    assert summary["sweep"]["skipped"][str(stalled)]["tail"].startswith("stalled")
