@@ -30,23 +30,30 @@ void FixNVEDisk::init()
   reset_dt();
 }
 
+void FixNVEDisk::setup(int /*vflag*/)
+{
+  reset_dt();    // masses may have been set after init
+}
+
 void FixNVEDisk::reset_dt()
 {
   dtv = update->dt;
   dtf = 0.5 * update->dt * force->ftm2v;
+  dtfm.assign(atom->ntypes + 1, 0.0);
+  for (int t = 1; t <= atom->ntypes; t++) dtfm[t] = dtf / atom->mass[t];
 }
 
 void FixNVEDisk::initial_integrate(int /*vflag*/)
 {
   double **x = atom->x, **v = atom->v, **f = atom->f;
-  const double *mass = atom->mass;
+  const double *scale = dtfm.data();
   const int *type = atom->type, *mask = atom->mask;
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double dtfm = dtf / mass[type[i]];
-    v[i][0] += dtfm * f[i][0];
-    v[i][1] += dtfm * f[i][1];
+    const double s = scale[type[i]];
+    v[i][0] += s * f[i][0];
+    v[i][1] += s * f[i][1];
     x[i][0] += dtv * v[i][0];
     x[i][1] += dtv * v[i][1];
   }
@@ -55,13 +62,13 @@ void FixNVEDisk::initial_integrate(int /*vflag*/)
 void FixNVEDisk::final_integrate()
 {
   double **v = atom->v, **f = atom->f;
-  const double *mass = atom->mass;
+  const double *scale = dtfm.data();
   const int *type = atom->type, *mask = atom->mask;
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double dtfm = dtf / mass[type[i]];
-    v[i][0] += dtfm * f[i][0];
-    v[i][1] += dtfm * f[i][1];
+    const double s = scale[type[i]];
+    v[i][0] += s * f[i][0];
+    v[i][1] += s * f[i][1];
   }
 }

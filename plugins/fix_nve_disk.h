@@ -8,6 +8,8 @@
 
 #include "fix.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class FixNVEDisk : public Fix {
@@ -17,10 +19,12 @@ class FixNVEDisk : public Fix {
   void init() override;
   void initial_integrate(int) override;
   void final_integrate() override;
+  void setup(int) override;
   void reset_dt() override;
 
  private:
   double dtv, dtf;
+  std::vector<double> dtfm;    // dtf / mass per type: no division in the loops
 };
 
 }    // namespace LAMMPS_NS
