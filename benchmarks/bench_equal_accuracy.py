@@ -16,9 +16,7 @@ per unit time and their ratio.
 from __future__ import annotations
 
 import argparse
-import re
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -26,26 +24,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from analysis.theory import collision_frequency  # noqa: E402
+from driver.discrete_collision import discrete_restitution  # noqa: E402
 from driver.lammps_instance import new_lammps  # noqa: E402
 
-LINE = re.compile(r"discrete restitution ([0-9.eE+-]+) \+- ([0-9.eE+-]+)")
 STEP_LADDER = (5, 6, 8, 10, 12, 15, 20, 25, 30, 40, 50, 60, 80, 100, 150, 200, 300, 500, 1000)
-
-
-def discrete_restitution(alpha: float, nc: int, calibrate: bool) -> tuple[float, float]:
-    """Mean and scatter over onset phases of the discrete collision, from the plugin's log."""
-    with tempfile.TemporaryDirectory() as tmp:
-        log = Path(tmp) / "log.lammps"
-        lmp = new_lammps(log=log)
-        for line in ["units lj", "dimension 2", "atom_style atomic", "region box block 0 5 0 5 -0.5 0.5",
-                     "create_box 1 box", "mass 1 1.0", "comm_modify vel yes",
-                     f"pair_style ihs/disk restitution_tolerance 1e9 calibrate {'yes' if calibrate else 'no'}",
-                     f"pair_coeff * * restitution {alpha} contact_time 1.0 diameter 1.0",
-                     f"timestep {1.0 / nc!r}", "run 0"]:
-            lmp.command(line)
-        lmp.close()
-        mean, sd = LINE.findall(log.read_text())[-1]
-    return float(mean), float(sd)
 
 
 def smallest_steps(alpha: float, tolerance: float) -> int:

@@ -24,7 +24,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import re
 import sys
 import time
 from dataclasses import dataclass, field, replace
@@ -33,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis.theory import collision_frequency, gamma0
+from driver.discrete_collision import restitution_from_log
 
 OBSERVABLES = ("restitution", "collision_rate", "cooling_rate")
 # The discrete collision converges to the nominal restitution by construction (the damping is
@@ -43,7 +43,6 @@ KNOWN_LIMITS = {"restitution": 1.0}
 # value) and before the shear mode has grown (E includes the flow: at N = 400 the flow energy is
 # visible in the cooling rate by τ ~ 10)
 DEFAULT_WINDOW = (1.0, 6.0)
-_RESTITUTION_LINE = re.compile(r"discrete restitution ([0-9.eE+-]+) \+- ([0-9.eE+-]+)")
 
 
 # --- measurements on one run folder ---------------------------------------------------------
@@ -79,12 +78,8 @@ def cooling_rate_ratio(ts: dict, alpha: float, window=DEFAULT_WINDOW) -> float:
 
 
 def discrete_restitution_from_log(log_path: Path) -> float:
-    """The restitution the pair style reports for its discrete collision (over onset phases)."""
-    text = Path(log_path).read_text(errors="replace")
-    found = _RESTITUTION_LINE.findall(text)
-    if not found:
-        raise ValueError(f"{log_path} has no 'discrete restitution' line from pair ihs/disk")
-    return float(found[-1][0])
+    """The mean restitution the pair style reports for its discrete collision."""
+    return restitution_from_log(log_path)[0]
 
 
 # --- the grid -------------------------------------------------------------------------------

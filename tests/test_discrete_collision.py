@@ -1,0 +1,30 @@
+"""driver.discrete_collision: the plugin's report of its own discrete collision."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from driver.discrete_collision import discrete_restitution, restitution_from_log
+from test_binary_collision import discrete_restitution as oracle
+
+
+def test_mean_over_phases_matches_an_independent_integration():
+    # the plugin averages 64 evenly spread onset phases; the oracle (tests/test_binary_collision)
+    # integrates each phase independently: same arithmetic, so 1e-9 relative
+    mean, sd = discrete_restitution(0.85, 20, calibrate=False)
+    phases = (np.arange(64) + 0.5) / 64
+    e = np.array([oracle(0.85, 20, p) for p in phases])
+    assert_allclose(mean, e.mean(), rtol=1e-8)
+    assert_allclose(sd, e.std(), rtol=0.05)           # the log prints 2 significant digits
+
+
+def test_calibrated_mean_is_alpha():
+    mean, _ = discrete_restitution(0.5, 10, calibrate=True)
+    assert_allclose(mean, 0.5, rtol=1e-8)
+
+
+def test_log_without_the_line_is_an_error(tmp_path):
+    log = tmp_path / "log.lammps"
+    log.write_text("LAMMPS (22 Jul 2025)\n")
+    with pytest.raises(ValueError, match="no 'discrete restitution' line"):
+        restitution_from_log(log)
