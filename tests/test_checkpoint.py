@@ -21,15 +21,6 @@ OUTPUTS = ("timeseries.csv", "dumps/frames.csv", "dumps/tau_00001.00.dump",
            "dumps/tau_00003.00.dump", "dumps/tau_00006.00.dump")
 
 
-@pytest.fixture(scope="module", autouse=True)
-def plugin():
-    from driver.plugin import PluginError, plugin_path
-    try:
-        return plugin_path()
-    except PluginError as error:
-        pytest.skip(str(error))
-
-
 def run(out, stop_after_chunks=None, **changes):
     settings = RunSettings(**{**SETTINGS, **changes})
     return CoolingRun(settings, out, progress_seconds=1e9,

@@ -167,16 +167,6 @@ def test_bad_config_is_refused_naming_the_field(tmp_path, override, field):
 
 # ---------------------------------------------------------------- end to end
 
-def _driver_and_analysis_missing():
-    for module in ("driver/__main__.py", "analysis/analyse.py", "analysis/figures/run_figures.py",
-                   "analysis/figures/theory_figures.py"):
-        if not (ROOT / module).is_file():
-            return f"{module} does not exist yet"
-    return None
-
-
-@pytest.mark.skipif(_driver_and_analysis_missing() is not None,
-                    reason=f"needs the driver and analysis CLIs: {_driver_and_analysis_missing()}")
 def test_test_config_end_to_end_then_nothing_to_do_and_resume(tmp_path):
     """simulate -> analyse -> figures -> summary on config/test.yaml (~1-5 min on 2 cores)."""
     profile = ["--profile", str(ROOT / "profiles" / "local")]

@@ -19,15 +19,6 @@ from driver.settings import RunSettings
 ROOT = Path(__file__).resolve().parent.parent
 
 
-@pytest.fixture(scope="module", autouse=True)
-def plugin():
-    from driver.plugin import PluginError, plugin_path
-    try:
-        return plugin_path()
-    except PluginError as error:
-        pytest.skip(str(error))
-
-
 def read_table(path):
     return np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8")
 
