@@ -10,17 +10,37 @@ UV_VERSION="0.13.15"
 
 log() { printf '[bootstrap] %s\n' "$*" >&2; }
 
-need() {
-  command -v "$1" >/dev/null 2>&1 || { log "error: '$1' not found; this project needs python3, gcc (g++) and cmake"; exit 2; }
+# A Debian package that provides a missing tool: installed when we may (root with apt-get),
+# otherwise a clear error. Debian's gcc has no C++ front end (g++) and its python3 no venv.
+apt_install() {
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    log "installing Debian package(s) $*"
+    apt-get update -qq >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$@" >/dev/null
+  else
+    return 1
+  fi
 }
-need python3; need g++; need cmake
+
+need() {    # need TOOL DEBIAN_PACKAGE
+  command -v "$1" >/dev/null 2>&1 && return 0
+  apt_install "$2" && command -v "$1" >/dev/null 2>&1 && return 0
+  log "error: '$1' not found; install it (Debian: apt-get install $2)"
+  exit 2
+}
+need python3 python3; need g++ g++; need cmake cmake
 
 if [ ! -x "$VENV/bin/python" ]; then
   log "creating virtualenv $VENV"
   if ! python3 -m venv "$VENV" 2>/dev/null; then
     rm -rf "$VENV"
-    log "error: 'python3 -m venv' failed; on Debian install python3-venv (apt-get install python3-venv)"
-    exit 2
+    pyver="$(python3 -c 'import sys; print(f"{sys.version_info[0]}.{sys.version_info[1]}")')"
+    if apt_install "python${pyver}-venv" && python3 -m venv "$VENV"; then
+      :
+    else
+      rm -rf "$VENV"
+      log "error: 'python3 -m venv' failed; on Debian install python3-venv (apt-get install python${pyver}-venv)"
+      exit 2
+    fi
   fi
 fi
 
