@@ -30,7 +30,7 @@ def plugin_path() -> Path:
     return path
 
 
-def _check_loadable(path: Path) -> None:
+def check_loadable(path: Path) -> None:
     """Open the file as LAMMPS will (liblammps is loaded by then) and look for the entry point.
 
     Done here because a failed `plugin load` only prints a line, and because a plugin already
@@ -48,7 +48,7 @@ def load_plugin(lmp, path: Path | None = None) -> Path:
     path = Path(path) if path is not None else plugin_path()
     if not path.is_file():
         raise PluginError(f"plugin file {path} not found: build it with 'bash scripts/bootstrap.sh'")
-    _check_loadable(path)
+    check_loadable(path)
     lmp.command(f"plugin load {path}")
     if not lmp.has_style("pair", PAIR_STYLE):
         raise PluginError(f"plugin {path} loaded but registers no pair style '{PAIR_STYLE}'")

@@ -57,6 +57,9 @@ class CoolingGasScene:
         for name, value in variables.items():
             cmdargs += ["-var", name, value]
         self.lmp = lammps(comm=comm, cmdargs=cmdargs)
+        # the script's `plugin load` only prints a line on failure: check the file first
+        from driver.plugin import check_loadable
+        check_loadable(plugin)
         if restart is not None:
             self.lmp.command(f"log {log_path} append")
         self.lmp.file(str(SCRIPT))

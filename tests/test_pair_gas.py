@@ -42,6 +42,16 @@ def state(lmp):
             np.ctypeslib.as_array(v).reshape(n, 3)[:, :2].copy())
 
 
+def run_states(*instances, steps=2000):
+    """Run each instance the same number of steps; (x, v) of each, instances closed."""
+    states = []
+    for lmp in instances:
+        lmp.command(f"run {steps}")
+        states.append(state(lmp))
+        lmp.close()
+    return states
+
+
 def energies(lmp):
     n = lmp.get_natoms()
     return lmp.get_thermo("ke") * n * 1.0, lmp.get_thermo("pe") * n   # totals (thermo is per atom in lj)
@@ -96,28 +106,15 @@ def test_same_trajectory_as_lammps_granular(style):
     # Same spring, same dashpot, same contact-end rule (overlap back to zero), same integrator:
     # only the order of floating-point operations differs, so positions agree to ~1e-13 over a
     # short run (0.4 collisions per particle, before round-off chaos grows).
-    mine = gas("ihs")
-    ref = gas(style)
-    for lmp in (mine, ref):
-        lmp.command("run 2000")
-    x1, v1 = state(mine)
-    x2, v2 = state(ref)
-    mine.close()
-    ref.close()
+    (x1, v1), (x2, v2) = run_states(gas("ihs"), gas(style))
     assert_allclose(x1, x2, rtol=0, atol=1e-12)
     assert_allclose(v1, v2, rtol=0, atol=1e-11)
 
 
 def test_nve_disk_same_trajectory_as_nve():
     # fix nve/disk is fix nve without z and per-atom masses: identical arithmetic in x and y
-    ref = gas(atomstyle="atomic", integrator="nve")
-    lean = gas(atomstyle="atomic", integrator="nve/disk")
-    for lmp in (ref, lean):
-        lmp.command("run 2000")
-    x1, v1 = state(ref)
-    x2, v2 = state(lean)
-    ref.close()
-    lean.close()
+    (x1, v1), (x2, v2) = run_states(gas(atomstyle="atomic", integrator="nve"),
+                                    gas(atomstyle="atomic", integrator="nve/disk"))
     assert_allclose(x2, x1, rtol=0, atol=1e-13)
     assert_allclose(v2, v1, rtol=0, atol=1e-13)
 

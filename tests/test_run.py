@@ -193,3 +193,13 @@ def test_settings_refused_by_the_pair_style_leave_nothing_behind(tmp_path):
     assert not (tmp_path / "run" / "run.json").exists()
     good = RunSettings(N=30, phi=0.3, alpha=0.3, tau_end=0.5, calibrate=True)
     assert CoolingRun(good, tmp_path / "run", progress_seconds=1e9).compute().status == "complete"
+
+
+def test_a_plugin_that_fails_to_load_is_reported_as_such(tmp_path):
+    from driver.run import CoolingRun, RunRefused
+    from driver.settings import RunSettings
+    bad = tmp_path / "brokenplugin.so"
+    bad.write_bytes(b"not an ELF file")
+    with pytest.raises(RunRefused, match="failed to load"):
+        CoolingRun(RunSettings(N=30, phi=0.3, tau_end=0.5), tmp_path / "run", plugin=bad,
+                   progress_seconds=1e9).compute()
