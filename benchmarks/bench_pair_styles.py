@@ -1,10 +1,11 @@
 """Cost of pair_style ihs/disk against LAMMPS' granular and gran/hooke on the same 2D gas.
 
-phi = 0.4, T = 1, contact time 1/100 of the Enskog mean free time, dt = t_c/50, fix nve, same
-lattice start and warm-up for every style. Prints microseconds per atom-step and the ratio to
+phi = 0.4, kappa = 0.01, dt = t_c/10, velocities rescaled to T = 1 after every chunk as the driver
+does (benchmarks/gas_timing.py: same lattice start, warm-up and chunks for every style; styles
+interleaved, median CPU time of --repeats). Prints microseconds per atom-step and the ratio to
 ihs/disk measured in the same run (these machines vary +-25% between runs: compare ratios).
 
-    .venv/bin/python benchmarks/bench_pair_styles.py [--steps 10000] [--sizes 20 64]
+    .venv/bin/python benchmarks/bench_pair_styles.py [--time 3] [--sizes 20 64] [--ranks 1 2]
 """
 
 from __future__ import annotations
@@ -13,55 +14,29 @@ import argparse
 import json
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-# (label, pair style, atom style): ihs/disk runs with the lean atomic style its scenes use, and
-# with sphere like the granular styles need, to separate the pair cost from the atom-style cost
-STYLES = [("ihs_disk", "ihs", "atomic", "nve/disk"), ("ihs", "ihs", "atomic", "nve"),
-          ("ihs_sphere", "ihs", "sphere", "nve"), ("granular", "granular", "sphere", "nve"),
-          ("granhooke", "granhooke", "sphere", "nve")]
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
-
-def measure(style: str, atomstyle: str, integrator: str, cells: int, steps: int, warmup: int, comm=None) -> float:
-    """Wall microseconds per atom-step of `run steps` after a warm-up, on the given communicator."""
-    from mpi4py import MPI
-    from analysis.theory import collision_frequency
-    from driver.lammps_instance import new_lammps
-
-    lmp = new_lammps(comm=comm, plugin=style == "ihs")
-    tc = 0.01 / collision_frequency(0.4, 1.0)
-    for name, value in dict(pairstyle=style, n=cells, phi=0.4, seed=7, alpha=0.85, tc=tc, nc=50,
-                            newton="on", skin=0.3, atomstyle=atomstyle, integrator=integrator).items():
-        lmp.command(f"variable {name} index {value}")
-    lmp.file(str(ROOT / "lammps_inputs" / "in.pair_comparison"))
-    lmp.command(f"thermo {steps}")
-    lmp.command(f"run {warmup}")
-    (comm or MPI.COMM_WORLD).Barrier()
-    start = time.perf_counter()
-    lmp.command(f"run {steps}")
-    (comm or MPI.COMM_WORLD).Barrier()
-    elapsed = time.perf_counter() - start
-    natoms = lmp.get_natoms()
-    lmp.close()
-    return elapsed / (steps * natoms) * 1e6
+from gas_timing import STYLES, interleaved, time_gas  # noqa: E402
 
 
 def worker(args) -> None:
     from mpi4py import MPI
     comm = MPI.COMM_WORLD
-    result = {label: measure(style, atomstyle, integrator, args.cells, args.steps, args.warmup, comm)
-              for label, style, atomstyle, integrator in STYLES}
+    jobs = {label: (lambda label=label: time_gas(label, alpha=0.85, kappa=0.01, steps_per_contact=10,
+                                                 cells=args.cells, sim_time=args.time, comm=comm))
+            for label in STYLES}
+    result = {label: t.us_per_atom_step for label, t in interleaved(jobs, args.repeats).items()}
     if comm.rank == 0:
         print(json.dumps(result))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--steps", type=int, default=10000)
-    parser.add_argument("--warmup", type=int, default=5000)
+    parser.add_argument("--time", type=float, default=3.0, help="simulated time per timing (T = 1 units)")
+    parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--sizes", type=int, nargs="+", default=[20, 64], help="lattice cells per side (N = n^2)")
     parser.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
@@ -75,13 +50,13 @@ def main() -> None:
     for cells in args.sizes:
         for ranks in args.ranks:
             cmd = [str(mpiexec), "-n", str(ranks), sys.executable, __file__, "--worker", "--cells", str(cells),
-                   "--steps", str(args.steps), "--warmup", str(args.warmup)]
+                   "--time", str(args.time), "--repeats", str(args.repeats)]
             out = subprocess.run(cmd, check=True, capture_output=True, text=True, cwd=ROOT).stdout
             result = json.loads(out.strip().splitlines()[-1])
             rows.append((cells * cells, ranks, result))
             print(f"  measured N={cells * cells} ranks={ranks}", file=sys.stderr)
 
-    print("µs per atom-step (dt = t_c/50, kappa = 0.01); ratios are to ihs/disk + atomic + fix nve/disk")
+    print("CPU µs per atom-step (dt = t_c/10, kappa = 0.01, rescaled to T = 1); ratios are to ihs/disk + atomic + fix nve/disk")
     print("| N | ranks | ihs/disk + nve/disk | ihs/disk + nve | ihs/disk sphere + nve | granular + nve "
           "| gran/hooke + nve | granular / ihs | gran/hooke / ihs | nve / nve/disk |")
     print("|---|---|---|---|---|---|---|---|---|---|")

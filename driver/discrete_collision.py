@@ -1,6 +1,7 @@
 """What the plugin reports about its own discrete collision (its start-up log line): the mean
 restitution over onset phases and its scatter, for any restitution, steps per contact and
-calibration. One reader of that line for the benchmarks and the convergence check."""
+calibration. One reader of that line for the benchmarks and the convergence check, and what it
+means for the cooling rate."""
 
 from __future__ import annotations
 
@@ -35,3 +36,17 @@ def discrete_restitution(alpha: float, steps_per_contact: int, calibrate: bool) 
             lmp.command(line)
         lmp.close()
         return restitution_from_log(log)
+
+
+def cooling_rate_error(alpha: float, steps_per_contact: int, calibrate: bool) -> float:
+    """Relative error of the cooling rate per collision that the discrete collision causes.
+
+    A collision removes the fraction (1 - e^2) of the normal relative kinetic energy. With the
+    onset phase uniform over a step (as in a gas) and e independent of the impact speed (linear
+    contact), the mean loss is (1 - <e^2>) <...>, with <e^2> = mean^2 + scatter^2 over phases,
+    against (1 - alpha^2) for hard disks. A mean restitution off by eps moves this by
+    -2 alpha^2 eps / (1 - alpha^2): five times eps at alpha = 0.85."""
+    if not 0.0 < alpha < 1.0:
+        raise ValueError(f"alpha must be in (0, 1) for a cooling rate error (alpha = 1 does not cool), got {alpha!r}")
+    mean, sd = discrete_restitution(alpha, steps_per_contact, calibrate)
+    return (1.0 - (mean * mean + sd * sd)) / (1.0 - alpha * alpha) - 1.0

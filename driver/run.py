@@ -264,6 +264,14 @@ class CoolingRun:
             target, exact = s.tau_end, True
         return target, exact
 
+    def _record_reached(self, index: int) -> bool:
+        """A record is a row, not a dump: the chunk that ends within half a record spacing of
+        it has made it (without this, every undershoot - half the chunks, the collision count
+        fluctuates - cost a chunk of a few steps, each with its set-up and Python overhead)."""
+        target = self.settings.record_tau(index)
+        spacing = target - (self.settings.record_tau(index - 1) if index > 1 else 0.0)
+        return target <= self.tau + max(self._tolerance, 0.5 * spacing)
+
     def _steps_for_next_chunk(self) -> int:
         s = self.settings
         target, exact = self._next_target_tau()
@@ -299,7 +307,7 @@ class CoolingRun:
             self.kappa_tau.add(dtau)
             self.kappa_time.add(dt_sim)
         self._write_row(step=self.scene.step, omega=dtau / (lam * dt_sim), kappa=kappa)
-        while s.record_tau(self.record_index) <= self.tau + self._tolerance:
+        while self._record_reached(self.record_index):
             self.record_index += 1
         self._write_due_dumps()
         factor = rescaling_factor(s.rescale, omega_ref=s.omega_ref, T_ref=s.T_ref,

@@ -23,6 +23,8 @@ class FixNVEDisk : public Fix {
   void reset_dt() override;
 
  private:
+  template <bool ALL> void kick_drift();
+  template <bool ALL> void kick();
   double dtv, dtf;
   std::vector<double> dtfm;    // dtf / mass per type: no division in the loops
 };

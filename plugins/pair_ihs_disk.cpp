@@ -7,6 +7,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "force.h"
 #include "memory.h"
@@ -79,32 +80,74 @@ void PairIHSDisk::compute(int eflag, int vflag)
   const int count = update->ntimestep > last_counted_step ? 1 : 0;
   if (count) last_counted_step = update->ntimestep;
   const int rmass = atom->rmass ? 1 : 0;
+  const int two_d = domain->dimension == 2 ? 1 : 0;
 
-  if (force->newton_pair) {
-    if (rmass) count ? eval<1, 1, 1>(eflag, vflag) : eval<1, 1, 0>(eflag, vflag);
-    else count ? eval<1, 0, 1>(eflag, vflag) : eval<1, 0, 0>(eflag, vflag);
-  } else {
-    if (rmass) count ? eval<0, 1, 1>(eflag, vflag) : eval<0, 1, 0>(eflag, vflag);
-    else count ? eval<0, 0, 1>(eflag, vflag) : eval<0, 0, 0>(eflag, vflag);
-  }
+  // one instantiation per case, so the distance loop that most pairs end in has no branches
+  if (two_d) dispatch<1>(rmass, count, eflag, vflag);
+  else dispatch<0>(rmass, count, eflag, vflag);
 
   if (vflag_fdotr) virial_fdotr_compute();
 }
 
-template <int NEWTON_PAIR, int RMASS, int COUNT> void PairIHSDisk::eval(int eflag, int /*vflag*/)
+template <int TWO_D> void PairIHSDisk::dispatch(int rmass, int count, int eflag, int vflag)
 {
-  double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
-  const int *type = atom->type;
-  const double *rmass = atom->rmass;
-  const int nlocal = atom->nlocal;
-  const double dt = update->dt;
+  if (force->newton_pair) {
+    if (rmass) count ? eval<1, 1, 1, TWO_D>(eflag, vflag) : eval<1, 1, 0, TWO_D>(eflag, vflag);
+    else count ? eval<1, 0, 1, TWO_D>(eflag, vflag) : eval<1, 0, 0, TWO_D>(eflag, vflag);
+  } else {
+    if (rmass) count ? eval<0, 1, 1, TWO_D>(eflag, vflag) : eval<0, 1, 0, TWO_D>(eflag, vflag);
+    else count ? eval<0, 0, 1, TWO_D>(eflag, vflag) : eval<0, 0, 0, TWO_D>(eflag, vflag);
+  }
+}
 
+// The touching pairs of the neighbour list, as (i, j) in `touching`. At kappa = 0.01 about one
+// listed pair in a hundred touches, so this distance test is most of the pair cost. It is a
+// loop of its own so that the compiler keeps it in registers (with the force code inlined in
+// it the loop variables spilled: measured 1.2x slower per step at N = 400); with one atom type
+// the contact distance is a constant (one dependent load less per pair).
+template <int TWO_D, int ONE_TYPE>
+void PairIHSDisk::find_touching(const double *__restrict x, const int *__restrict type)
+{
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
+  const double dsq_one = diameter_sq[1][1];
+  touching.clear();
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xi = x[3 * i], yi = x[3 * i + 1], zi = TWO_D ? 0.0 : x[3 * i + 2];
+    const double *dsq_row = diameter_sq[type[i]];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double delx = xi - x[3 * j];
+      const double dely = yi - x[3 * j + 1];
+      const double delz = TWO_D ? 0.0 : zi - x[3 * j + 2];
+      const double rsq = TWO_D ? delx * delx + dely * dely : delx * delx + dely * dely + delz * delz;
+      if (rsq < (ONE_TYPE ? dsq_one : dsq_row[type[j]])) {
+        touching.push_back(i);
+        touching.push_back(j);
+      }
+    }
+  }
+}
+
+// In 2D (TWO_D) z is ignored: LAMMPS keeps every atom at z = 0 there.
+// x, v and f are read through flat pointers (LAMMPS stores them as contiguous nmax x 3 blocks):
+// one load less per neighbour in the distance test that almost every pair ends in.
+template <int NEWTON_PAIR, int RMASS, int COUNT, int TWO_D>
+void PairIHSDisk::eval(int eflag, int /*vflag*/)
+{
+  // (a rank that never held an atom may have no arrays yet; its loops are empty then)
+  const double *__restrict x = atom->x ? atom->x[0] : nullptr;
+  const double *__restrict v = atom->v ? atom->v[0] : nullptr;
+  double *__restrict f = atom->f ? atom->f[0] : nullptr;
+  const int *__restrict type = atom->type;
+  const double *rmass = atom->rmass;
+  const int nlocal = atom->nlocal;
+  const double dt = update->dt;
 
   double collisions = 0.0, dissipated = 0.0, contacts = 0.0;
   double evdwl = 0.0;
@@ -115,106 +158,98 @@ template <int NEWTON_PAIR, int RMASS, int COUNT> void PairIHSDisk::eval(int efla
   double vmax_allowed = 0.0;
   if (!COUNT) {
     double vmax2 = 0.0;
-    for (int n = 0; n < nlocal; n++)
-      vmax2 = MAX(vmax2, v[n][0] * v[n][0] + v[n][1] * v[n][1] + v[n][2] * v[n][2]);
+    for (int n = 0; n < 3 * nlocal; n += 3)
+      vmax2 = MAX(vmax2, v[n] * v[n] + v[n + 1] * v[n + 1] + v[n + 2] * v[n + 2]);
     double vmax2_all;
     MPI_Allreduce(&vmax2, &vmax2_all, 1, MPI_DOUBLE, MPI_MAX, world);
     vmax_allowed = 4.0 * std::sqrt(vmax2_all);
   }
 
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const int itype = type[i];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
-    const double vxi = v[i][0], vyi = v[i][1], vzi = v[i][2];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0;
+  // Pass 1: the distance test that almost every listed pair ends in (see find_touching).
+  if (atom->ntypes == 1) find_touching<TWO_D, 1>(x, type);
+  else find_touching<TWO_D, 0>(x, type);
 
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const int jtype = type[j];
-      const double delx = xi - x[j][0];
-      const double dely = yi - x[j][1];
-      const double delz = zi - x[j][2];
-      const double rsq = delx * delx + dely * dely + delz * delz;
-      const double dsq = diameter_sq[itype][jtype];
-      if (rsq >= dsq) continue;
+  // Pass 2: spring-dashpot force, tallies and guards of the touching pairs.
+  const int ntouching = static_cast<int>(touching.size());
+  for (int n = 0; n < ntouching; n += 2) {
+    const int i = touching[n], j = touching[n + 1];
+    const int itype = type[i], jtype = type[j];
+    const double delx = x[3 * i] - x[3 * j];
+    const double dely = x[3 * i + 1] - x[3 * j + 1];
+    const double delz = TWO_D ? 0.0 : x[3 * i + 2] - x[3 * j + 2];
+    const double rsq = delx * delx + dely * dely + delz * delz;
+    const double dsq = diameter_sq[itype][jtype];
 
-      const double r = std::sqrt(rsq);
-      const double rinv = 1.0 / r;
-      const double overlap = diameter[itype][jtype] - r;
-      if (overlap > max_overlap * diameter[itype][jtype])
-        error->one(FLERR,
-                   "Pair ihs/disk: atoms {} and {} overlap by {:.3g} diameters (max_overlap {}): "
-                   "the disks interpenetrate, so the contact is far from a hard-disk collision; "
-                   "use a stiffer contact (smaller contact_time or larger stiffness) or check "
-                   "the initial positions",
-                   atom->tag[i], atom->tag[j], overlap / diameter[itype][jtype], max_overlap);
+    const double r = std::sqrt(rsq);
+    const double rinv = 1.0 / r;
+    const double overlap = diameter[itype][jtype] - r;
+    if (overlap > max_overlap * diameter[itype][jtype])
+      error->one(FLERR,
+                 "Pair ihs/disk: atoms {} and {} overlap by {:.3g} diameters (max_overlap {}): "
+                 "the disks interpenetrate, so the contact is far from a hard-disk collision; "
+                 "use a stiffer contact (smaller contact_time or larger stiffness) or check "
+                 "the initial positions",
+                 atom->tag[i], atom->tag[j], overlap / diameter[itype][jtype], max_overlap);
 
-      const double vrx = vxi - v[j][0];
-      const double vry = vyi - v[j][1];
-      const double vrz = vzi - v[j][2];
-      const double vn = (delx * vrx + dely * vry + delz * vrz) * rinv;    // < 0 approaching
+    const double vrx = v[3 * i] - v[3 * j];
+    const double vry = v[3 * i + 1] - v[3 * j + 1];
+    const double vrz = TWO_D ? 0.0 : v[3 * i + 2] - v[3 * j + 2];
+    const double vn = (delx * vrx + dely * vry + delz * vrz) * rinv;    // < 0 approaching
 
-      double k, c;
-      if (RMASS) {
-        const double meff = IHSDisk::effective_mass(rmass[i], rmass[j]);
-        if (mode[itype][jtype] == BY_CONTACT_TIME) {
-          k = meff * k_per_mass[itype][jtype];
-          c = meff * c_per_mass[itype][jtype];
-        } else {
-          k = stiffness[itype][jtype];
-          c = c_per_sqrtmk[itype][jtype] * std::sqrt(meff * k);
-        }
+    double k, c;
+    if (RMASS) {
+      const double meff = IHSDisk::effective_mass(rmass[i], rmass[j]);
+      if (mode[itype][jtype] == BY_CONTACT_TIME) {
+        k = meff * k_per_mass[itype][jtype];
+        c = meff * c_per_mass[itype][jtype];
       } else {
-        k = k_pair[itype][jtype];
-        c = c_pair[itype][jtype];
+        k = stiffness[itype][jtype];
+        c = c_per_sqrtmk[itype][jtype] * std::sqrt(meff * k);
       }
-
-      if (!COUNT) {
-        const double limit =
-            vmax_allowed * (RMASS ? std::sqrt(IHSDisk::effective_mass(rmass[i], rmass[j]) / k)
-                                  : 1.0 / std::sqrt(k_per_mass[itype][jtype]));
-        if (overlap > limit)
-          error->one(FLERR,
-                     "Pair ihs/disk: atoms {} and {} start overlapping by {:.3g} diameters, more than a "
-                     "collision in progress can reach at these speeds ({:.3g}): the initial "
-                     "positions overlap; separate the disks (or start them with velocities)",
-                     atom->tag[i], atom->tag[j], overlap / diameter[itype][jtype],
-                     limit / diameter[itype][jtype]);
-      }
-
-      const double fpair = (k * overlap - c * vn) * rinv;
-      fxi += delx * fpair;
-      fyi += dely * fpair;
-      fzi += delz * fpair;
-      const int own_j = NEWTON_PAIR || j < nlocal;
-      if (own_j) {
-        f[j][0] -= delx * fpair;
-        f[j][1] -= dely * fpair;
-        f[j][2] -= delz * fpair;
-      }
-      // a pair shared with another rank (newton off) is seen there too: count half here
-      const double weight = own_j ? 1.0 : 0.5;
-      contacts += weight;
-
-      if (COUNT) {
-        // Velocity Verlet moved the atoms by dt * v(t - dt/2), and v holds that half-step
-        // velocity now, so the separation one step ago is exactly del - dt * vrel: a contact
-        // onset is a pair apart then and overlapping now. No history needed.
-        const double px = delx - dt * vrx, py = dely - dt * vry, pz = delz - dt * vrz;
-        if (px * px + py * py + pz * pz >= dsq) collisions += weight;
-        // dashpot power c vn^2 over the step (midpoint rule: vn is the half-step value)
-        dissipated += weight * c * vn * vn * dt;
-      }
-
-      if (eflag) evdwl = 0.5 * k * overlap * overlap;
-      if (evflag) ev_tally(i, j, nlocal, NEWTON_PAIR, evdwl, 0.0, fpair, delx, dely, delz);
+    } else {
+      k = k_pair[itype][jtype];
+      c = c_pair[itype][jtype];
     }
-    f[i][0] += fxi;
-    f[i][1] += fyi;
-    f[i][2] += fzi;
+
+    if (!COUNT) {
+      const double limit =
+          vmax_allowed * (RMASS ? std::sqrt(IHSDisk::effective_mass(rmass[i], rmass[j]) / k)
+                                : 1.0 / std::sqrt(k_per_mass[itype][jtype]));
+      if (overlap > limit)
+        error->one(FLERR,
+                   "Pair ihs/disk: atoms {} and {} start overlapping by {:.3g} diameters, more than a "
+                   "collision in progress can reach at these speeds ({:.3g}): the initial "
+                   "positions overlap; separate the disks (or start them with velocities)",
+                   atom->tag[i], atom->tag[j], overlap / diameter[itype][jtype],
+                   limit / diameter[itype][jtype]);
+    }
+
+    const double fpair = (k * overlap - c * vn) * rinv;
+    f[3 * i] += delx * fpair;
+    f[3 * i + 1] += dely * fpair;
+    if (!TWO_D) f[3 * i + 2] += delz * fpair;
+    const int own_j = NEWTON_PAIR || j < nlocal;
+    if (own_j) {
+      f[3 * j] -= delx * fpair;
+      f[3 * j + 1] -= dely * fpair;
+      if (!TWO_D) f[3 * j + 2] -= delz * fpair;
+    }
+    // a pair shared with another rank (newton off) is seen there too: count half here
+    const double weight = own_j ? 1.0 : 0.5;
+    contacts += weight;
+
+    if (COUNT) {
+      // Velocity Verlet moved the atoms by dt * v(t - dt/2), and v holds that half-step
+      // velocity now, so the separation one step ago is exactly del - dt * vrel: a contact
+      // onset is a pair apart then and overlapping now. No history needed.
+      const double px = delx - dt * vrx, py = dely - dt * vry, pz = delz - dt * vrz;
+      if (px * px + py * py + pz * pz >= dsq) collisions += weight;
+      // dashpot power c vn^2 over the step (midpoint rule: vn is the half-step value)
+      dissipated += weight * c * vn * vn * dt;
+    }
+
+    if (eflag) evdwl = 0.5 * k * overlap * overlap;
+    if (evflag) ev_tally(i, j, nlocal, NEWTON_PAIR, evdwl, 0.0, fpair, delx, dely, delz);
   }
 
   if (COUNT) {
@@ -469,7 +504,7 @@ double PairIHSDisk::init_one(int i, int j)
       utils::logmesg(lmp,
                      "ihs/disk types {} {}: restitution {} contact_time {:.6g} stiffness {:.6g} "
                      "damping {:.6g} (m_eff {:.6g}{}) diameter {} steps_per_contact {:.4g} "
-                     "calibrate {} discrete restitution {:.9g} +- {:.2g} (over onset phases)\n",
+                     "calibrate {} discrete restitution {:.9g} +- {:.6g} (over onset phases)\n",
                      i, j, alpha, tc, k_pair[i][j], c_pair[i][j], meff,
                      atom->rmass_flag ? ", lightest pair" : "", diameter[i][j], steps,
                      calibrate ? "yes" : "no", stats.mean, stats.sd);

@@ -6,6 +6,8 @@
 
 #include "pair.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class PairIHSDisk : public Pair {
@@ -43,9 +45,13 @@ class PairIHSDisk : public Pair {
   double max_overlap;              // error when delta / diameter exceeds this
   bigint last_counted_step;        // collisions and dissipation are counted once per time step
   int warned_overlap;
+  std::vector<int> touching;       // i, j of each touching pair of this force evaluation
 
   void allocate();
-  template <int NEWTON_PAIR, int RMASS, int COUNT> void eval(int, int);
+  template <int TWO_D, int ONE_TYPE>
+  void find_touching(const double *__restrict x, const int *__restrict type);
+  template <int TWO_D> void dispatch(int rmass, int count, int eflag, int vflag);
+  template <int NEWTON_PAIR, int RMASS, int COUNT, int TWO_D> void eval(int, int);
 };
 
 }    // namespace LAMMPS_NS

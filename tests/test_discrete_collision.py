@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from driver.discrete_collision import discrete_restitution, restitution_from_log
+from driver.discrete_collision import cooling_rate_error, discrete_restitution, restitution_from_log
 from test_binary_collision import discrete_restitution as oracle
 
 
@@ -15,7 +15,7 @@ def test_mean_over_phases_matches_an_independent_integration():
     phases = (np.arange(64) + 0.5) / 64
     e = np.array([oracle(0.85, 20, p) for p in phases])
     assert_allclose(mean, e.mean(), rtol=1e-8)
-    assert_allclose(sd, e.std(), rtol=0.05)           # the log prints 2 significant digits
+    assert_allclose(sd, e.std(), rtol=1e-5)           # the log prints 6 significant digits
 
 
 def test_calibrated_mean_is_alpha():
@@ -28,3 +28,24 @@ def test_log_without_the_line_is_an_error(tmp_path):
     log.write_text("LAMMPS (22 Jul 2025)\n")
     with pytest.raises(ValueError, match="no 'discrete restitution' line"):
         restitution_from_log(log)
+
+
+def test_cooling_rate_error_is_the_mean_energy_loss_of_the_phases():
+    # independent: the oracle's per-phase restitutions, energy loss 1 - e^2 averaged directly
+    phases = (np.arange(64) + 0.5) / 64
+    e = np.array([oracle(0.85, 5, p) for p in phases])
+    expected = np.mean(1.0 - e * e) / (1.0 - 0.85**2) - 1.0
+    assert_allclose(cooling_rate_error(0.85, 5, calibrate=False), expected, rtol=1e-4)
+
+
+def test_calibrated_cooling_rate_error_is_the_scatter_alone():
+    # the calibrated mean is alpha, so only the per-phase scatter is left: -sd^2 / (1 - alpha^2)
+    mean, sd = discrete_restitution(0.85, 5, calibrate=True)
+    assert_allclose(cooling_rate_error(0.85, 5, calibrate=True), -sd**2 / (1.0 - 0.85**2), rtol=1e-6)
+    assert cooling_rate_error(0.85, 5, calibrate=True) < 0.0
+
+
+@pytest.mark.parametrize("alpha", [0.0, 1.0, 1.2])
+def test_cooling_rate_error_needs_a_dissipative_restitution(alpha):
+    with pytest.raises(ValueError, match=r"alpha must be in \(0, 1\)"):
+        cooling_rate_error(alpha, 10, calibrate=False)

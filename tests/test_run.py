@@ -52,6 +52,20 @@ def test_outputs_exist_with_the_contract_columns(short_run):
     assert (short_run / "checkpoint" / "state.json").is_file()
 
 
+def test_a_record_costs_one_chunk(short_run):
+    # Records are rows, not dumps: a chunk that ends within half a spacing of its record has made
+    # it. Past tau = 1 the records are chunk_tau apart: 12 up to tau = 4, each chunk ~12 pair
+    # collisions at N = 100, so undershooting by half a spacing is a ~2-sigma event. The exact
+    # targets (the dump at 4 and the end) may take up to 3 chunks each to close in on. Counting
+    # a record only when reached within 1/N cost 106 chunks here.
+    ts = read_table(short_run / "timeseries.csv")
+    s = RunSettings(N=100, tau_end=4.0)
+    records = [s.record_tau(i) for i in range(1, 1000) if 1.0 < s.record_tau(i) <= 4.0]
+    rows = int(np.sum(ts["tau"] > 1.0 + 1e-9))
+    assert rows <= len(records) + 3 * 2, (rows, len(records))
+    assert rows >= len(records) - 1          # and no record is skipped
+
+
 def test_time_and_collisions_are_monotone_and_energy_decays(short_run):
     ts = read_table(short_run / "timeseries.csv")
     assert np.all(np.diff(ts["tau"]) >= 0) and np.all(np.diff(ts["collisions"]) >= 0)
