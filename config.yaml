@@ -16,10 +16,10 @@ alpha: 0.85                       # restitution coefficient
 # dashpot calibrated to the time step. preset: null uses kappa/steps_per_contact/calibrate
 # below; fast|balanced|precise takes them from `presets` (the preset wins). Measured at
 # N = 400 (README, benchmarks/bench_trade.py): distance of the collision rate / cooling rate
-# per collision from the kappa -> 0 limit, and the wall time to tau = 600 on one core:
-#   fast      -1.7 % / -0.7 %    3.5 s
-#   balanced  -0.9 % / -0.3 %   14 s
-#   precise   -0.5 % / -0.5 %   28 s
+# per collision from the kappa -> 0 limit (+- ~1 %), and the wall time to tau = 600 on one core:
+#   fast      -1.0 % / +1.2 %    4 s
+#   balanced  -0.5 % / +0.6 %    7 s
+#   precise   -0.2 % / +0.4 %   15 s
 preset: balanced
 kappa: 0.01
 steps_per_contact: 10

@@ -78,12 +78,27 @@ def simulation_worker(sizes, atom_steps) -> None:
         print(json.dumps(results))
 
 
+def cpu_ticks() -> tuple[int, int]:
+    """(steal, total) CPU ticks of the machine so far (/proc/stat; zeros where there is none).
+    On a virtual machine the host may take CPU time away ("steal"); a 2-rank run, whose ranks
+    wait for each other every step, is hit by it on either core."""
+    try:
+        fields = [int(x) for x in Path("/proc/stat").read_text().split("\n")[0].split()[1:9]]
+    except (OSError, ValueError):
+        return 0, 0
+    return fields[7], sum(fields)
+
+
 def _measure(N, P, atom_steps) -> dict:
     mpiexec = Path(sys.executable).parent / "mpiexec"
     cmd = [str(mpiexec), "-n", str(P), sys.executable, __file__, "--worker", "--sizes", str(N),
            "--atom-steps", str(atom_steps)]
+    steal0, total0 = cpu_ticks()
     out = subprocess.run(cmd, check=True, capture_output=True, text=True, cwd=ROOT).stdout
-    return json.loads(out.strip().splitlines()[-1])[str(N)]
+    steal1, total1 = cpu_ticks()
+    result = json.loads(out.strip().splitlines()[-1])[str(N)]
+    result["steal"] = (steal1 - steal0) / (total1 - total0) if total1 > total0 else float("nan")
+    return result
 
 
 def simulation_table(sizes, ranks, atom_steps) -> str:
@@ -99,7 +114,7 @@ def simulation_table(sizes, ranks, atom_steps) -> str:
     head += " | " + " | ".join(f"{plural[P]} ÷ (N={sizes[0]}, {plural[ranks[0]]})" for P in ranks)
     if len(ranks) > 1:
         head += f" | speed-up {ranks[-1]} vs {ranks[0]} ranks"
-    head += " | max/min of the 3 timings | steps per timing |"
+    head += " | max/min of the 3 timings | CPU stolen by the host | steps per timing |"
     lines = [head, "|" + " --- |" * (head.count("|") - 1)]
     for N in sizes:
         cost = [measured[P][N]["us_per_atom_step"] for P in ranks]
@@ -107,6 +122,7 @@ def simulation_table(sizes, ranks, atom_steps) -> str:
         if len(ranks) > 1:
             cells.append(f"{cost[0] / cost[-1]:.2f}")
         cells.append(" / ".join(f"{measured[P][N]['spread']:.2f}" for P in ranks))
+        cells.append(" / ".join(f"{measured[P][N]['steal']:.0%}" for P in ranks))
         cells.append(str(measured[ranks[0]][N]["steps"]))
         lines.append(f"| {N} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
