@@ -23,8 +23,8 @@ Known limits and their standard errors (SCIENCE.md; the formulas come from analy
   window τ = 2–4, once the random-addition start's low contact value has relaxed (measured at
   α = 1, N = 1000: ω/√E = 3.68 over τ 0–0.5, 3.84 over 0.5–2, 4.11 over 2–4). Standard error:
   Poisson 1/sqrt(M) (collision counts in a gas are sub-Poissonian, so this is conservative).
-* Energy balance E + dissipated = E0 up to the spring energy held in contacts (0 to κ/4 of E),
-  with the dashpot tally good to 2%.
+* Energy balance E + dissipated = E0 up to the spring energy held in contacts (0 to κ/4 of E)
+  and its change at the rescalings (2% of D allowed).
 * Zero total momentum: |Σ v| / (N v_rms) at round-off (< 1e-10) in the real velocities of a dump.
 
 Run by hand (never in CI), ~2–3 minutes on 2 loaded cores:
@@ -476,7 +476,10 @@ def energy_balance_check(run: DriverRun) -> Check:
     """(E0 − E − D)/E at the end: the spring energy held in contacts, which lies between 0 and κ/4
     of E (κ/4 for elastic contacts with Enskog's collision rate; less with damping, and less
     while the random-addition start's contact value is low). Checked as that interval widened by
-    3 sd of its fluctuation and by the tally's accuracy (2% of the dissipated energy)."""
+    3 sd of its fluctuation and by 2% of D. D is the drop of kinetic + spring energy per chunk
+    (exact); what the 2% covers is the rescaling: it scales the velocities, not the overlaps, so
+    the real spring energy of the contacts in progress changes at each rescale (measured: 0.2-0.4%
+    of E at φ = 0.4 over τ = 4; 2% at φ = 0.75, where the row deviates)."""
     s, ts = run.settings, run.ts
     E0 = ts["E"][0]
     missing = (E0 - ts["E"][-1] - ts["dissipated"][-1]) / ts["E"][-1]

@@ -91,8 +91,11 @@ class RescalingState:
     def advance(self, n_steps: int, dt_sim: float, dissipated_sim: float, N: int) -> None:
         log_lam = self.log_lambda
         self._time.add(math.exp(log_lam) * (n_steps * dt_sim))
-        if dissipated_sim > 0.0:
-            self._dissipated.add(math.exp(math.log(dissipated_sim / N) - 2.0 * log_lam))
+        # an energy drop can be a round-off hair below zero (α = 1): kept with its sign, in log
+        # space for its magnitude (λ grows by ~1e5 over a run)
+        if dissipated_sim != 0.0:
+            magnitude = math.exp(math.log(abs(dissipated_sim) / N) - 2.0 * log_lam)
+            self._dissipated.add(math.copysign(magnitude, dissipated_sim))
 
     def rescale(self, s: float) -> None:
         if not (s > 0.0 and math.isfinite(s)):

@@ -192,9 +192,10 @@ class CoolingRun:
 
     def _setup_and_rebase(self) -> None:
         # A new pair style counts the contacts of its first force evaluation even at a step
-        # already counted before the checkpoint; take the counters after that set-up as zero.
+        # already counted before the checkpoint; take the counter after that set-up as zero.
         self.scene.setup()
-        self._counters_base = self.scene.counters()[:2]
+        self._counters_base = self.scene.counters()[0]
+        self._spring_base = self.scene.spring_energy()
 
     # --- the loop -----------------------------------------------------------------------------
     def _loop(self, wall0: float) -> None:
@@ -291,15 +292,20 @@ class CoolingRun:
         n = self._steps_for_next_chunk()
         lam = self.rescaling.lambda_
         self.scene.run(n)
-        onsets, lost, _ = self.scene.counters()
-        new_collisions = int(round(onsets - self._counters_base[0]))
-        lost_sim = lost - self._counters_base[1]
-        self._counters_base = (onsets, lost)
+        onsets, _, _ = self.scene.counters()
+        new_collisions = int(round(onsets - self._counters_base))
+        self._counters_base = onsets
         self.collisions += new_collisions
+        energy_sim = self.scene.kinetic_energy()
+        spring = self.scene.spring_energy()
+        # what the dashpots took in this chunk: the drop of kinetic + spring energy (exact up to
+        # velocity Verlet's bounded spring-energy error; the plugin's own tally is a midpoint
+        # rule, 7% high at 5 steps per contact)
+        lost_sim = s.N * (self.energy_sim - energy_sim) + (self._spring_base - spring)
+        self._spring_base = spring
         self.rescaling.advance(n, s.dt, lost_sim, s.N)
         dtau = 2.0 * new_collisions / s.N
         dt_sim = n * s.dt
-        energy_sim = self.scene.kinetic_energy()
         self.rate_model.update(dtau, dt_sim, self.energy_sim, energy_sim)
         self.energy = self.rescaling.real_energy(energy_sim)
         kappa = s.contact_time * dtau / dt_sim

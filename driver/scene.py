@@ -115,6 +115,12 @@ class CoolingGasScene:
         values = self.lmp.numpy.extract_compute("cp", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)
         return float(values[0]), float(values[1]), float(values[2])
 
+    def spring_energy(self) -> float:
+        """Energy held in the springs of the contacts now (sim units, summed over ranks), as
+        LAMMPS tallied it at the last step of the run (thermo asks for it there)."""
+        from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR
+        return float(self.lmp.extract_compute("spring", LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR))
+
     def _local_velocities(self) -> np.ndarray:
         nlocal = int(self.lmp.extract_global("nlocal"))
         return self.lmp.numpy.extract_atom("v")[:nlocal]

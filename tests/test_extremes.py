@@ -7,7 +7,8 @@ Tolerances (defined once in benchmarks/extremes.py, restated here):
   for colliding pairs) plus the spring-energy fluctuation at the window ends.
 * Enskog ω/√E = ω0(φ) over τ 2–4: 3 Poisson standard errors 1/sqrt(M).
 * Energy balance E + dissipated = E0 − (spring energy in contacts, between 0 and κ/4 of E),
-  widened by 3 sd of the stored-energy fluctuation and by 2% of the dissipated energy (tally).
+  widened by 3 sd of the stored-energy fluctuation and by 2% of the dissipated energy (the
+  change of the spring energy at the rescalings; dissipated itself is the exact energy drop).
 * Momentum: |Σv|/(N v_rms) < 1e-10 (round-off).
 * Energy conservation at α = 1: a random walk of the per-collision restitution spread plus
   Verlet's O((π/n_c)²) energy oscillation inside contacts (3 sd each).
@@ -107,6 +108,13 @@ def test_coarse_time_step_for_strong_damping_refused_at_step_0(tmp_path, alpha):
 ])
 def test_haff_enskog_energy_momentum(tmp_path, alpha, extra):
     assert_correct(ex.row_driver_cooling(tmp_path, "alpha", alpha=alpha, **extra))
+
+
+def test_few_steps_per_contact(tmp_path):
+    # n_c = 5, the fast preset's: Haff, Enskog and the energy balance. The balance failed at
+    # 6 se while `dissipated` was the plugin's midpoint tally (7% high here); it is now the drop
+    # of kinetic + spring energy.
+    assert_correct(ex.row_driver_cooling(tmp_path, "n_c", steps_per_contact=5))
 
 
 def test_two_disks(tmp_path):

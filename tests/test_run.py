@@ -80,12 +80,14 @@ def test_time_and_collisions_are_monotone_and_energy_decays(short_run):
 
 
 def test_energy_balance_through_the_rescalings(short_run):
-    # E + dissipated = E0 up to the spring energy stored in contacts (~kappa E) and the
-    # midpoint quadrature of the dashpot power, O((pi/n_c)^2) = 2.5% at n_c = 20.
+    # dissipated is the drop of kinetic + spring energy, chunk by chunk, so E + dissipated = E0
+    # up to the spring energy held at the record: at N = 100 one or two pairs in contact, each
+    # holding up to its own kinetic energy (~2 T of N T = 100 T: 2% each), plus the change of
+    # that energy at the rescalings (velocities are scaled, overlaps are not; < 0.5% of E).
     # A wrong power of lambda in the real dissipation would miss by lambda^2 - 1 (> 30% here).
     ts = read_table(short_run / "timeseries.csv")
     assert ts["lambda"].max() > 1.15
-    assert_allclose(ts["E"] + ts["dissipated"], 1.0, atol=0.02 + (math.pi / 20) ** 2)
+    assert_allclose(ts["E"] + ts["dissipated"], 1.0, atol=2 * 0.02 + 0.005)
 
 
 def test_dump_holds_real_velocities_readable_by_mdanalysis(short_run):
