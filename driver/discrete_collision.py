@@ -10,6 +10,7 @@ import tempfile
 from pathlib import Path
 
 RESTITUTION_LINE = re.compile(r"discrete restitution ([0-9.eE+-]+) \+- ([0-9.eE+-]+)")
+CONTACT_LINE = re.compile(r"stiffness ([0-9.eE+-]+) damping ([0-9.eE+-]+) \(m_eff")
 
 
 def restitution_from_log(log_path) -> tuple[float, float]:
@@ -20,6 +21,17 @@ def restitution_from_log(log_path) -> tuple[float, float]:
         raise ValueError(f"{log_path} has no 'discrete restitution' line from pair ihs/disk")
     mean, sd = found[-1]
     return float(mean), float(sd)
+
+
+def contact_from_log(log_path) -> dict:
+    """{"stiffness", "damping"} of the last pair ihs/disk line in a log: the spring and dashpot
+    the plugin integrates (with calibrate yes, the damping tuned to the time step), 6 digits."""
+    text = Path(log_path).read_text(errors="replace")
+    found = CONTACT_LINE.findall(text)
+    if not found:
+        raise ValueError(f"{log_path} has no 'stiffness ... damping ...' line from pair ihs/disk")
+    stiffness, damping = found[-1]
+    return {"stiffness": float(stiffness), "damping": float(damping)}
 
 
 def discrete_restitution(alpha: float, steps_per_contact: int, calibrate: bool) -> tuple[float, float]:

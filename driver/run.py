@@ -97,6 +97,7 @@ class CoolingRun:
                                              plugin=self.plugin)
                 # the pair style checks its coefficients and the time step at this set-up
                 self.scene.setup()
+                self._read_contact()
             except Exception as error:
                 if isinstance(error, ValueError):
                     raise
@@ -110,6 +111,7 @@ class CoolingRun:
                                          restart=self.checkpoint.restart_file(state),
                                          plugin=self.plugin)
             self._resume(state)
+            self._read_contact()
             self._say(f"{self.out}: resumed at chunk {self.chunk}, tau = {self.tau:.4g}")
         try:
             self._loop(wall0)
@@ -418,11 +420,18 @@ class CoolingRun:
         self.scene.renew_pair_style()
         self._setup_and_rebase()
 
+    def _read_contact(self) -> None:
+        """The spring and dashpot the plugin integrates, from its line in log.lammps (rank 0
+        writes the log): one formula, the plugin's, and the calibrated damping when calibrated."""
+        from driver.discrete_collision import contact_from_log
+        self._contact = contact_from_log(self.out / "log.lammps") if self.is_root else {}
+
     def _write_run_json(self, status: str, summary: dict | None = None) -> None:
         if not self.is_root:
             return
         s = self.settings
-        data = {**s.to_dict(), **s.derived(), "status": status, "ranks": self.comm.Get_size(), "versions": _versions()}
+        data = {**s.to_dict(), **s.derived(), **self._contact, "status": status,
+                "ranks": self.comm.Get_size(), "versions": _versions()}
         if summary:
             data.update(summary)
         write_json_atomic(self.out / "run.json", data)

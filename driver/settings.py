@@ -4,8 +4,8 @@ Every default lives here (the CLI and the workflow read them from `RunSettings`)
 in __post_init__, before any compute, and names the parameter, its allowed range and why.
 
 Derived (properties): L = box_length(N, phi); ω_ref = Enskog collision frequency at T_ref;
-t_c = kappa / ω_ref (so kappa is the contact fraction t_c·ω at T_ref); dt = t_c / n_c; the spring
-stiffness and dashpot damping the plugin derives from (alpha, t_c) for a pair of unit masses.
+t_c = kappa / ω_ref (so kappa is the contact fraction t_c·ω at T_ref); dt = t_c / n_c. The spring
+and the dashpot are the plugin's to derive from (alpha, t_c): run.json reports them from its log.
 """
 
 from __future__ import annotations
@@ -28,7 +28,6 @@ MAX_KAPPA = 0.1
 # the fastest pair a long run meets. The pair style stops at 0.5 diameters: keep a factor 2.
 FAST_PAIR_SPEED = 8.0
 MAX_EXPECTED_OVERLAP = 0.25
-EFFECTIVE_MASS = 0.5           # m_i m_j / (m_i + m_j) for unit masses
 
 
 @dataclass(frozen=True)
@@ -88,18 +87,6 @@ class RunSettings:
     def dt(self) -> float:
         return self.contact_time / self.steps_per_contact
 
-    @property
-    def stiffness(self) -> float:
-        """Spring constant for unit masses; contact ends when the overlap returns to zero.
-        (The damping is that of the continuous contact; with calibrate the plugin adjusts it
-        to the time step and reports its value in log.lammps.)"""
-        log_a = math.log(self.alpha)
-        return EFFECTIVE_MASS * (math.pi ** 2 + log_a ** 2) / self.contact_time ** 2
-
-    @property
-    def damping(self) -> float:
-        return -2.0 * EFFECTIVE_MASS * math.log(self.alpha) / self.contact_time
-
     def record_tau(self, index: int) -> float:
         """τ of record `index` (>= 1; record 0 is τ = 0): log spaced from record_tau_first
         until consecutive records are chunk_tau apart, then evenly chunk_tau apart."""
@@ -113,8 +100,7 @@ class RunSettings:
 
     def derived(self) -> dict:
         return {"L": self.box_length, "omega_ref": self.omega_ref, "omega0": self.omega0,
-                "contact_time": self.contact_time, "dt": self.dt, "stiffness": self.stiffness,
-                "damping": self.damping, "T0": T0, "diameter": DIAMETER,
+                "contact_time": self.contact_time, "dt": self.dt, "T0": T0, "diameter": DIAMETER,
                 "phi_max": max_packing_fraction(self.N)}
 
     def to_dict(self) -> dict:

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from driver.discrete_collision import cooling_rate_error, discrete_restitution, restitution_from_log
+from driver.discrete_collision import (contact_from_log, cooling_rate_error, discrete_restitution,
+                                        restitution_from_log)
 from test_binary_collision import discrete_restitution as oracle
 
 
@@ -49,3 +50,13 @@ def test_calibrated_cooling_rate_error_is_the_scatter_alone():
 def test_cooling_rate_error_needs_a_dissipative_restitution(alpha):
     with pytest.raises(ValueError, match=r"alpha must be in \(0, 1\)"):
         cooling_rate_error(alpha, 10, calibrate=False)
+
+
+def test_contact_line_is_read_and_its_absence_is_an_error(tmp_path):
+    log = tmp_path / "log.lammps"
+    log.write_text("ihs/disk types 1 1: restitution 0.85 contact_time 0.01 stiffness 51000.5 "
+                   "damping 16.25 (m_eff 0.5) diameter 1\n")
+    assert contact_from_log(log) == {"stiffness": 51000.5, "damping": 16.25}
+    log.write_text("LAMMPS (22 Jul 2025)\n")
+    with pytest.raises(ValueError, match="no 'stiffness ... damping ...' line"):
+        contact_from_log(log)

@@ -52,6 +52,21 @@ def test_outputs_exist_with_the_contract_columns(short_run):
     assert (short_run / "checkpoint" / "state.json").is_file()
 
 
+def test_run_json_reports_the_plugins_spring_and_dashpot(short_run, tmp_path):
+    # read from the plugin's log line (6 digits): the continuous contact they define lasts t_c
+    # and has restitution alpha (contact ends when the overlap returns to zero; m_eff = 1/2)
+    import json
+    info = json.loads((short_run / "run.json").read_text())
+    beta = info["damping"] / (2 * 0.5)
+    omega = math.sqrt(info["stiffness"] / 0.5 - beta ** 2)
+    assert_allclose(math.pi / omega, info["contact_time"], rtol=1e-5)
+    assert_allclose(math.exp(-beta * math.pi / omega), info["alpha"], rtol=1e-5)
+    # calibrated: the damping is the one tuned to the time step, not the continuous one
+    run(tmp_path, N=100, seed=4, kappa=0.02, steps_per_contact=5, tau_end=0.2, calibrate=True)
+    calibrated = json.loads((tmp_path / "run.json").read_text())
+    assert abs(calibrated["damping"] / info["damping"] - 1) > 1e-3
+
+
 def test_a_record_costs_one_chunk(short_run):
     # Records are rows, not dumps: a chunk that ends within half a spacing of its record has made
     # it. Past tau = 1 the records are chunk_tau apart: 12 up to tau = 4, each chunk ~12 pair

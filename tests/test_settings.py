@@ -19,15 +19,6 @@ def test_defaults_are_valid_and_derived_values_follow_their_definitions():
     assert_allclose(s.dt * s.steps_per_contact, s.contact_time, rtol=1e-15)
 
 
-def test_spring_and_dashpot_give_the_contact_time_and_restitution():
-    s = RunSettings(alpha=0.7, kappa=0.05)
-    m_eff = 0.5
-    beta = s.damping / (2 * m_eff)
-    Omega = math.sqrt(s.stiffness / m_eff - beta ** 2)
-    assert_allclose(math.pi / Omega, s.contact_time, rtol=1e-12)     # contact ends at zero overlap
-    assert_allclose(math.exp(-beta * math.pi / Omega), s.alpha, rtol=1e-12)
-
-
 @pytest.mark.parametrize("change, name", [
     ({"alpha": 0.0}, "alpha"), ({"alpha": 1.01}, "alpha"),
     ({"kappa": 0.0}, "kappa"), ({"kappa": 0.11}, "kappa"), ({"N": 1000, "phi": 0.01, "kappa": 0.02}, "overlap by"),
