@@ -1,5 +1,5 @@
 """Cost of one pair style on the comparison gas (lammps_inputs/in.pair_comparison), run the way
-the driver runs the cooling gas: chunks of `run N pre yes post no`, velocities rescaled to T = 1
+the driver runs the cooling gas: chunks of `run N pre no post no`, velocities rescaled to T = 1
 after each chunk (so the gas neither cools away nor slows down, and kappa stays at its set value),
 chunks as long as the driver's (RunSettings.chunk_tau collisions per particle).
 
@@ -82,7 +82,7 @@ def time_gas(label: str, *, alpha: float, kappa: float, steps_per_contact: int, 
 
     def integrate(steps: int) -> None:
         for _ in range(max(1, steps // chunk)):
-            lmp.command(f"run {chunk} pre yes post no")
+            lmp.command(f"run {chunk} pre no post no")
             lmp.command("velocity all scale 1.0")
 
     integrate(int(round(0.2 * sim_time / dt)))      # warm-up: the lattice start melts

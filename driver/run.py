@@ -281,8 +281,10 @@ class CoolingRun:
         dtau = max(target - self.tau, self._tolerance)
         expected = 0.5 * s.N * dtau          # collisions to go
         if exact and expected > 2.0:
-            # the count fluctuates by ~sqrt(expected): stop two of those short, then close in
-            dtau -= 2.0 * math.sqrt(expected) * 2.0 / s.N
+            # the count fluctuates by ~sqrt(expected): stop two of those short, then close in;
+            # but aim at least half-way (a few collisions from the target, two sqrt(expected)
+            # exceed the distance, and the close-in crawled one step per chunk)
+            dtau = max(dtau - 2.0 * math.sqrt(expected) * 2.0 / s.N, 0.5 * dtau)
         n = max(1, round(dtau / (self.rate_model.omega(self.energy_sim) * s.dt)))
         if s.t_end is not None:
             remaining = (s.t_end - self.rescaling.time) / self.rescaling.real_duration(s.dt)

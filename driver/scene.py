@@ -87,9 +87,14 @@ class CoolingGasScene:
 
     # --- running ------------------------------------------------------------------------------
     def run(self, n_steps: int) -> None:
-        # "pre yes": rescaled velocities change the dashpot forces, so the set-up recomputes
-        # them (the pair style does not count that repeated step twice); "post no": no timing
-        self.lmp.command(f"run {int(n_steps)} pre yes post no")
+        # "pre no": the chunk continues from the forces of the last step, as one long run would
+        # (split runs are then bitwise one run). A set-up ("pre yes") would recompute them with
+        # the full-step velocity where velocity Verlet uses the half-step one: a 15% error in the
+        # dashpot force at n_c = 10 for one step of each collision in progress at a chunk end
+        # (measured: 20 splits moved the velocities by 2e-3 in 200 steps). What "pre no" leaves
+        # is the rescaling's own: that one step's dashpot force is the unscaled one, off by s - 1
+        # (~2%). Ghost velocities follow at the step's forward communication. "post no": no timing.
+        self.lmp.command(f"run {int(n_steps)} pre no post no")
 
     def renew_pair_style(self) -> None:
         """Replace the pair style by a fresh instance (counters at zero), as reading a restart

@@ -67,6 +67,25 @@ def test_run_json_reports_the_plugins_spring_and_dashpot(short_run, tmp_path):
     assert abs(calibrated["damping"] / info["damping"] - 1) > 1e-3
 
 
+def test_chunks_continue_as_one_run(tmp_path):
+    # scene.run is "run N pre no": a chunk carries on from the last step's forces, so a run
+    # split into 20 chunks is bitwise the unsplit one (a set-up per chunk would recompute the
+    # dashpot forces with the full-step velocity: ~1e-3 apart after 20 splits)
+    from mpi4py import MPI
+    from driver.scene import CoolingGasScene
+    s = RunSettings(N=100, seed=2, kappa=0.02, steps_per_contact=10)
+    states = []
+    for splits in (1, 20):
+        scene = CoolingGasScene(s, tmp_path / f"log_{splits}.lammps", MPI.COMM_WORLD)
+        scene.setup()
+        for _ in range(splits):
+            scene.run(400 // splits)
+        states.append(scene.gather())
+        scene.close()
+    assert_array_equal(states[1][0], states[0][0])
+    assert_array_equal(states[1][1], states[0][1])
+
+
 def test_a_record_costs_one_chunk(short_run):
     # Records are rows, not dumps: a chunk that ends within half a spacing of its record has made
     # it. Past tau = 1 the records are chunk_tau apart: 12 up to tau = 4, each chunk ~12 pair
