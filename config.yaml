@@ -17,9 +17,9 @@ alpha: 0.85                       # restitution coefficient
 # below; fast|balanced|precise takes them from `presets` (the preset wins). Measured at
 # N = 400 (README, benchmarks/bench_trade.py): distance of the collision rate / cooling rate
 # per collision from the kappa -> 0 limit (+- ~1 %), and the wall time to tau = 600 on one core:
-#   fast      -1.0 % / +1.2 %    4 s
-#   balanced  -0.5 % / +0.6 %    7 s
-#   precise   -0.2 % / +0.4 %   15 s
+#   fast      -1.2 % / +1.6 %    2-3 s
+#   balanced  -0.6 % / +0.8 %    4-6 s
+#   precise   -0.3 % / +0.6 %    8-9 s
 preset: balanced
 kappa: 0.01
 steps_per_contact: 10

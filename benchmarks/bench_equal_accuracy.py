@@ -17,7 +17,8 @@ at alpha = 0.85, where the kappa error of the cooling rate per collision is +0.5
 
 Cost: the rescaled gas of benchmarks/gas_timing.py (N = 400, phi = 0.4, the driver's chunks), the
 two styles interleaved, median CPU time of --repeats; per particle collision from the collisions
-ihs/disk counts (the same gas at the same kappa collides at the same rate in both). Each style
+ihs/disk counts (the same gas at the same kappa collides at the same rate in both: n_c changes
+it only inside contacts; measured plain/calibrated at n_c = 5: -0.10 +- 0.21%). Each style
 runs at its fastest neighbour skin of --skins (granular gains 1.2x from 0.25 to 0.1, ihs/disk
 hardly depends on it).
 

@@ -479,7 +479,9 @@ def energy_balance_check(run: DriverRun) -> Check:
     3 sd of its fluctuation and by 2% of D. D is the drop of kinetic + spring energy per chunk
     (exact); what the 2% covers is the rescaling: it scales the velocities, not the overlaps, so
     the real spring energy of the contacts in progress changes at each rescale (measured: 0.2-0.4%
-    of E at φ = 0.4 over τ = 4; 2% at φ = 0.75, where the row deviates)."""
+    of E at φ = 0.4 over τ = 4; 2% at φ = 0.75, which uses most of the allowance: 2.3 se). The
+    allowance is set on D for simplicity; the effect itself scales with the spring energy and
+    the number of rescalings."""
     s, ts = run.settings, run.ts
     E0 = ts["E"][0]
     missing = (E0 - ts["E"][-1] - ts["dissipated"][-1]) / ts["E"][-1]
@@ -490,8 +492,9 @@ def energy_balance_check(run: DriverRun) -> Check:
 
 
 def pair_energy_balance_check(run: DriverRun) -> Check:
-    """N = 2: |E0 − E − D|/E0, allowing the tally's accuracy (2% of D at 3 se) and, since a
-    record can fall inside a contact, the whole current energy E held in the spring."""
+    """N = 2: |E0 − E − D|/E0, allowing 2% of D at 3 se (the rescaling's change of the spring
+    energy, as in energy_balance_check) and, since a record can fall inside a contact, the
+    whole current energy E held in the spring."""
     ts = run.ts
     E0, E, D = ts["E"][0], ts["E"][-1], ts["dissipated"][-1]
     sem = (0.02 * D + E) / E0 / Z_LIMIT

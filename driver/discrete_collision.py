@@ -25,7 +25,7 @@ def restitution_from_log(log_path) -> tuple[float, float]:
 
 def contact_from_log(log_path) -> dict:
     """{"stiffness", "damping"} of the last pair ihs/disk line in a log: the spring and dashpot
-    the plugin integrates (with calibrate yes, the damping tuned to the time step), 6 digits."""
+    the plugin integrates (with calibrate yes, the damping tuned to the time step), 10 digits."""
     text = Path(log_path).read_text(errors="replace")
     found = CONTACT_LINE.findall(text)
     if not found:

@@ -91,8 +91,9 @@ class RescalingState:
     def advance(self, n_steps: int, dt_sim: float, dissipated_sim: float, N: int) -> None:
         log_lam = self.log_lambda
         self._time.add(math.exp(log_lam) * (n_steps * dt_sim))
-        # an energy drop can be a round-off hair below zero (α = 1): kept with its sign, in log
-        # space for its magnitude (λ grows by ~1e5 over a run)
+        # an energy drop can be slightly negative (α = 1: velocity Verlet's bounded spring-energy
+        # oscillation, and the rescaling's change of the spring energy in contacts): kept with
+        # its sign, in log space for its magnitude (λ grows by ~1e5 over a run)
         if dissipated_sim != 0.0:
             magnitude = math.exp(math.log(abs(dissipated_sim) / N) - 2.0 * log_lam)
             self._dissipated.add(math.copysign(magnitude, dissipated_sim))

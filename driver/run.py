@@ -426,7 +426,18 @@ class CoolingRun:
         """The spring and dashpot the plugin integrates, from its line in log.lammps (rank 0
         writes the log): one formula, the plugin's, and the calibrated damping when calibrated."""
         from driver.discrete_collision import contact_from_log
-        self._contact = contact_from_log(self.out / "log.lammps") if self.is_root else {}
+        contact, error = {}, None
+        if self.is_root:
+            try:
+                contact = contact_from_log(self.out / "log.lammps")
+            except ValueError as exc:
+                error = str(exc)
+        # every rank raises (or none does): a lone rank 0 error would leave the others waiting
+        # in the next collective
+        error = self.comm.bcast(error, root=0)
+        if error is not None:
+            raise RuntimeError(error)
+        self._contact = contact
 
     def _write_run_json(self, status: str, summary: dict | None = None) -> None:
         if not self.is_root:

@@ -98,7 +98,9 @@ class CoolingGasScene:
 
     def renew_pair_style(self) -> None:
         """Replace the pair style by a fresh instance (counters at zero), as reading a restart
-        file does; the lines are those of in.cooling_gas."""
+        file does; the lines are those of in.cooling_gas. Must be followed by setup(): chunks
+        run with "pre no", and only a set-up re-inits LAMMPS (compute pair finds the new
+        instance then)."""
         self.lmp.commands_list([
             "pair_style none",
             "pair_style ihs/disk calibrate ${calibrate}",

@@ -502,8 +502,8 @@ double PairIHSDisk::init_one(int i, int j)
     }
     if (comm->me == 0)
       utils::logmesg(lmp,
-                     "ihs/disk types {} {}: restitution {} contact_time {:.6g} stiffness {:.6g} "
-                     "damping {:.6g} (m_eff {:.6g}{}) diameter {} steps_per_contact {:.4g} "
+                     "ihs/disk types {} {}: restitution {} contact_time {:.10g} stiffness {:.10g} "
+                     "damping {:.10g} (m_eff {:.6g}{}) diameter {} steps_per_contact {:.4g} "
                      "calibrate {} discrete restitution {:.9g} +- {:.6g} (over onset phases)\n",
                      i, j, alpha, tc, k_pair[i][j], c_pair[i][j], meff,
                      atom->rmass_flag ? ", lightest pair" : "", diameter[i][j], steps,

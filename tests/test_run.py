@@ -53,14 +53,14 @@ def test_outputs_exist_with_the_contract_columns(short_run):
 
 
 def test_run_json_reports_the_plugins_spring_and_dashpot(short_run, tmp_path):
-    # read from the plugin's log line (6 digits): the continuous contact they define lasts t_c
+    # read from the plugin's log line (10 digits): the continuous contact they define lasts t_c
     # and has restitution alpha (contact ends when the overlap returns to zero; m_eff = 1/2)
     import json
     info = json.loads((short_run / "run.json").read_text())
     beta = info["damping"] / (2 * 0.5)
     omega = math.sqrt(info["stiffness"] / 0.5 - beta ** 2)
-    assert_allclose(math.pi / omega, info["contact_time"], rtol=1e-5)
-    assert_allclose(math.exp(-beta * math.pi / omega), info["alpha"], rtol=1e-5)
+    assert_allclose(math.pi / omega, info["contact_time"], rtol=1e-8)
+    assert_allclose(math.exp(-beta * math.pi / omega), info["alpha"], rtol=1e-8)
     # calibrated: the damping is the one tuned to the time step, not the continuous one
     run(tmp_path, N=100, seed=4, kappa=0.02, steps_per_contact=5, tau_end=0.2, calibrate=True)
     calibrated = json.loads((tmp_path / "run.json").read_text())
@@ -97,7 +97,8 @@ def test_a_record_costs_one_chunk(short_run):
     records = [s.record_tau(i) for i in range(1, 1000) if 1.0 < s.record_tau(i) <= 4.0]
     rows = int(np.sum(ts["tau"] > 1.0 + 1e-9))
     assert rows <= len(records) + 3 * 2, (rows, len(records))
-    assert rows >= len(records) - 1          # and no record is skipped
+    assert rows >= len(records) - 1          # and records are not skipped (one may share its
+                                             # chunk with the next, within half a spacing)
 
 
 def test_time_and_collisions_are_monotone_and_energy_decays(short_run):
@@ -116,9 +117,10 @@ def test_time_and_collisions_are_monotone_and_energy_decays(short_run):
 def test_energy_balance_through_the_rescalings(short_run):
     # dissipated is the drop of kinetic + spring energy, chunk by chunk, so E + dissipated = E0
     # up to the spring energy held at the record: at N = 100 one or two pairs in contact, each
-    # holding up to its own kinetic energy (~2 T of N T = 100 T: 2% each), plus the change of
-    # that energy at the rescalings (velocities are scaled, overlaps are not; < 0.5% of E).
-    # A wrong power of lambda in the real dissipation would miss by lambda^2 - 1 (> 30% here).
+    # holding up to a few % of E (3.2% seen), plus the change of that energy at the rescalings
+    # (velocities are scaled, overlaps are not; < 0.5% of E). What this catches is a wrong power
+    # of lambda in the real dissipation, which would miss by lambda^2 - 1 (> 30% here); the
+    # exactness of the accounting is tested at N = 1000 (test_extremes: few steps per contact).
     ts = read_table(short_run / "timeseries.csv")
     assert ts["lambda"].max() > 1.15
     assert_allclose(ts["E"] + ts["dissipated"], 1.0, atol=2 * 0.02 + 0.005)
