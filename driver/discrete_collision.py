@@ -34,8 +34,10 @@ def contact_from_log(log_path) -> dict:
     return {"stiffness": float(stiffness), "damping": float(damping)}
 
 
-def discrete_restitution(alpha: float, steps_per_contact: int, calibrate: bool) -> tuple[float, float]:
-    """(mean, scatter) of the discrete collision at this many steps per contact (t_c = 1)."""
+def discrete_collision_report(alpha: float, steps_per_contact: int, calibrate: bool) -> dict:
+    """What the plugin reports for a pair of unit masses at t_c = 1 and this many steps per
+    contact: {"mean", "scatter"} of the discrete restitution over onset phases and the
+    {"stiffness", "damping"} it integrates (the damping calibrated when calibrate)."""
     from driver.lammps_instance import new_lammps
     with tempfile.TemporaryDirectory() as tmp:
         log = Path(tmp) / "log.lammps"
@@ -47,7 +49,14 @@ def discrete_restitution(alpha: float, steps_per_contact: int, calibrate: bool) 
                      f"timestep {1.0 / steps_per_contact!r}", "run 0"]:
             lmp.command(line)
         lmp.close()
-        return restitution_from_log(log)
+        mean, scatter = restitution_from_log(log)
+        return {"mean": mean, "scatter": scatter, **contact_from_log(log)}
+
+
+def discrete_restitution(alpha: float, steps_per_contact: int, calibrate: bool) -> tuple[float, float]:
+    """(mean, scatter) of the discrete collision at this many steps per contact (t_c = 1)."""
+    report = discrete_collision_report(alpha, steps_per_contact, calibrate)
+    return report["mean"], report["scatter"]
 
 
 def cooling_rate_error(alpha: float, steps_per_contact: int, calibrate: bool) -> float:

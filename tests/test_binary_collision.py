@@ -25,7 +25,12 @@ def discrete_restitution(alpha, nc, phase):
     log_a = math.log(alpha)
     K = (math.pi**2 + log_a**2) / TC**2     # k / m_eff
     C = -2.0 * log_a / TC                    # c / m_eff
-    dt = TC / nc
+    return discrete_outcome(K, C, TC / nc, phase)
+
+
+def discrete_outcome(K, C, dt, phase):
+    """Outgoing normal speed of a unit incoming one: spring K and dashpot C per unit m_eff, the
+    dashpot fed the half-step velocity, contact over when the gap reopens."""
     gap, u, a, touched = phase * dt, -1.0, 0.0, False
     while True:
         uh = u + 0.5 * dt * a

@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from driver.discrete_collision import (contact_from_log, cooling_rate_error, discrete_restitution,
-                                        restitution_from_log)
+from driver.discrete_collision import (contact_from_log, cooling_rate_error, discrete_collision_report,
+                                        discrete_restitution, restitution_from_log)
+from test_binary_collision import discrete_outcome
 from test_binary_collision import discrete_restitution as oracle
 
 
@@ -39,11 +40,18 @@ def test_cooling_rate_error_is_the_mean_energy_loss_of_the_phases():
     assert_allclose(cooling_rate_error(0.85, 5, calibrate=False), expected, rtol=1e-4)
 
 
-def test_calibrated_cooling_rate_error_is_the_scatter_alone():
-    # the calibrated mean is alpha, so only the per-phase scatter is left: -sd^2 / (1 - alpha^2)
-    mean, sd = discrete_restitution(0.85, 5, calibrate=True)
-    assert_allclose(cooling_rate_error(0.85, 5, calibrate=True), -sd**2 / (1.0 - 0.85**2), rtol=1e-6)
-    assert cooling_rate_error(0.85, 5, calibrate=True) < 0.0
+def test_calibrated_cooling_rate_error_from_the_plugins_own_dashpot():
+    # independent of the plugin's arithmetic: integrate the collision with the damping the
+    # plugin reports (calibrated at n_c = 5) and average 1 - e^2 over the phases directly
+    report = discrete_collision_report(0.85, 5, calibrate=True)
+    m_eff = 0.5
+    K, C = report["stiffness"] / m_eff, report["damping"] / m_eff
+    phases = (np.arange(64) + 0.5) / 64
+    e2 = np.array([discrete_outcome(K, C, 1.0 / 5, p) for p in phases]) ** 2
+    expected = np.mean(1.0 - e2) / (1.0 - 0.85**2) - 1.0
+    # the damping is logged to 10 digits; the cooling error moves by ~1e-9 with that
+    assert_allclose(cooling_rate_error(0.85, 5, calibrate=True), expected, rtol=0, atol=1e-6)
+    assert expected < 0.0          # calibrated on the mean, so only the scatter is left
 
 
 @pytest.mark.parametrize("alpha", [0.0, 1.0, 1.2])
