@@ -46,8 +46,7 @@ class GasTiming:
 
 def chunk_steps(kappa: float, steps_per_contact: int) -> int:
     """Steps of a driver chunk: chunk_tau collisions per particle at contact fraction kappa."""
-    from driver.settings import RunSettings
-    chunk_tau = RunSettings.__dataclass_fields__["chunk_tau"].default
+    chunk_tau = _driver_default("chunk_tau")
     # tau counts collisions per particle, at rate omega = kappa / t_c; dt = t_c / n_c
     return max(1, round(chunk_tau * steps_per_contact / kappa))
 
@@ -66,8 +65,9 @@ def time_gas(label: str, *, alpha: float, kappa: float, steps_per_contact: int, 
     comm = comm or MPI.COMM_WORLD
     tc = float(kappa / collision_frequency(PHI, 1.0))
     lmp = new_lammps(comm=comm, plugin=style == "ihs")
+    skin = skin if skin is not None else _driver_default("skin")
     settings = dict(pairstyle=style, n=cells, phi=PHI, seed=seed, alpha=alpha, tc=repr(tc),
-                    nc=steps_per_contact, newton="on", skin=skin if skin is not None else _driver_skin(), atomstyle=atomstyle,
+                    nc=steps_per_contact, newton="on", skin=skin, atomstyle=atomstyle,
                     integrator=integrator)
     for name, value in settings.items():
         lmp.command(f"variable {name} index {value}")
@@ -115,6 +115,7 @@ def _onsets(lmp) -> float:
     return float(lmp.numpy.extract_compute("cp", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)[0])
 
 
-def _driver_skin() -> float:
+def _driver_default(name: str):
+    """A driver setting's default (driver/settings.py holds them all)."""
     from driver.settings import RunSettings
-    return RunSettings.__dataclass_fields__["skin"].default
+    return RunSettings.__dataclass_fields__[name].default

@@ -5,5 +5,6 @@
 Modules: settings (RunSettings: defaults, validation, derived t_c, dt), initial_state
 (InitialState), rescaling (λ, real time, rescaling rules), scene (CoolingGasScene: the LAMMPS
 instance of lammps_inputs/in.cooling_gas), run (CoolingRun: the loop and its files),
-checkpoint (Checkpoint: restart + driver state, atomic), plugin (locating the pair style).
+checkpoint (Checkpoint: restart + driver state, atomic), plugin (locating the pair style),
+rank0 (on_rank0: rank 0's result or error on every rank).
 """

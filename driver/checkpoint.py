@@ -12,6 +12,8 @@ import json
 import os
 from pathlib import Path
 
+from driver.rank0 import on_rank0
+
 STATE_FILE = "state.json"
 
 
@@ -51,13 +53,13 @@ class Checkpoint:
 
     def load(self) -> dict | None:
         """The last complete driver state (None when there is none), the same on every rank."""
-        state = None
-        if self.is_root:
+        def read():
             state = read_json(self.directory / STATE_FILE)
             if state is not None and not self.restart_file(state).is_file():
                 raise RuntimeError(f"checkpoint {self.directory / STATE_FILE} names "
                                    f"{state['restart']}, which is missing")
-        return self.comm.bcast(state, root=0)
+            return state
+        return on_rank0(self.comm, read)
 
     def save(self, scene, state: dict) -> None:
         """write_restart of `scene` and `state` (a JSON-able dict with key "chunk")."""

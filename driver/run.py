@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from driver.checkpoint import Checkpoint, read_json, write_json_atomic
+from driver.rank0 import on_rank0
 from driver.rescaling import CollisionRateModel, CompensatedSum, RescalingState, \
     rescaling_factor
 from driver.settings import RunSettings
@@ -97,13 +98,13 @@ class CoolingRun:
                                              plugin=self.plugin)
                 # the pair style checks its coefficients and the time step at this set-up
                 self.scene.setup()
-                self._read_contact()
             except Exception as error:
                 if isinstance(error, ValueError):
                     raise
                 # nothing is written yet, so the corrected command starts cleanly
                 raise RunRefused(f"LAMMPS refused the settings before any time step: "
                                  f"{str(error).strip()}") from None
+            self._read_contact()
             self._write_run_json("running")
             self._start_fresh()
         else:
@@ -126,10 +127,7 @@ class CoolingRun:
 
     # --- set-up -------------------------------------------------------------------------------
     def _check_existing(self) -> dict | None:
-        previous = None
-        if self.is_root:
-            previous = read_json(self.out / "run.json")
-        previous = self.comm.bcast(previous, root=0)
+        previous = on_rank0(self.comm, lambda: read_json(self.out / "run.json"))
         if previous is None:
             return None
         mine = self.settings.to_dict()
@@ -426,18 +424,7 @@ class CoolingRun:
         """The spring and dashpot the plugin integrates, from its line in log.lammps (rank 0
         writes the log): one formula, the plugin's, and the calibrated damping when calibrated."""
         from driver.discrete_collision import contact_from_log
-        contact, error = {}, None
-        if self.is_root:
-            try:
-                contact = contact_from_log(self.out / "log.lammps")
-            except ValueError as exc:
-                error = str(exc)
-        # every rank raises (or none does): a lone rank 0 error would leave the others waiting
-        # in the next collective
-        error = self.comm.bcast(error, root=0)
-        if error is not None:
-            raise RuntimeError(error)
-        self._contact = contact
+        self._contact = on_rank0(self.comm, lambda: contact_from_log(self.out / "log.lammps"))
 
     def _write_run_json(self, status: str, summary: dict | None = None) -> None:
         if not self.is_root:

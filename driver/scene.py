@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from driver.initial_state import InitialState
+from driver.rank0 import on_rank0
 from driver.settings import RunSettings
 
 SCRIPT = Path(__file__).resolve().parent.parent / "lammps_inputs" / "in.cooling_gas"
@@ -71,11 +72,10 @@ class CoolingGasScene:
 
     def _create_atoms(self) -> None:
         s = self.settings
-        state = None
-        if self.comm.Get_rank() == 0:
+        def build():
             state = InitialState(s.N, s.phi, s.seed).compute()
-            state = (state.positions, state.velocities)
-        positions, velocities = self.comm.bcast(state, root=0)
+            return state.positions, state.velocities
+        positions, velocities = on_rank0(self.comm, build)
         x = np.zeros((s.N, 3))
         x[:, :2] = positions
         v = np.zeros((s.N, 3))

@@ -45,8 +45,9 @@ void FixNVEDisk::reset_dt()
 
 // LAMMPS stores x, v and f as contiguous nmax x 3 blocks, so flat restrict pointers let the
 // compiler keep dt in a register and not reload row pointers (measured: the integrator took ~20%
-// of a 400-disk step through double** rows).
-template <bool ALL> void FixNVEDisk::kick_drift()
+// of a 400-disk step through double** rows). One loop for both halves of the step: the kick,
+// and with DRIFT the drift after it.
+template <bool ALL, bool DRIFT> void FixNVEDisk::kick()
 {
   double *__restrict x = atom->x[0];
   double *__restrict v = atom->v[0];
@@ -63,35 +64,21 @@ template <bool ALL> void FixNVEDisk::kick_drift()
     const double vy = v[3 * i + 1] + s * f[3 * i + 1];
     v[3 * i] = vx;
     v[3 * i + 1] = vy;
-    x[3 * i] += step * vx;
-    x[3 * i + 1] += step * vy;
-  }
-}
-
-template <bool ALL> void FixNVEDisk::kick()
-{
-  double *__restrict v = atom->v[0];
-  const double *__restrict f = atom->f[0];
-  const double *__restrict scale = dtfm.data();
-  const int *__restrict type = atom->type;
-  const int *__restrict mask = atom->mask;
-  const int nlocal = atom->nlocal;
-  for (int i = 0; i < nlocal; i++) {
-    if (!ALL && !(mask[i] & groupbit)) continue;
-    const double s = scale[type[i]];
-    v[3 * i] += s * f[3 * i];
-    v[3 * i + 1] += s * f[3 * i + 1];
+    if (DRIFT) {
+      x[3 * i] += step * vx;
+      x[3 * i + 1] += step * vy;
+    }
   }
 }
 
 void FixNVEDisk::initial_integrate(int /*vflag*/)
 {
   if (atom->nlocal == 0) return;
-  groupbit == 1 ? kick_drift<true>() : kick_drift<false>();    // group all: no mask test
+  groupbit == 1 ? kick<true, true>() : kick<false, true>();    // group all: no mask test
 }
 
 void FixNVEDisk::final_integrate()
 {
   if (atom->nlocal == 0) return;
-  groupbit == 1 ? kick<true>() : kick<false>();
+  groupbit == 1 ? kick<true, false>() : kick<false, false>();
 }

@@ -23,8 +23,7 @@ class FixNVEDisk : public Fix {
   void reset_dt() override;
 
  private:
-  template <bool ALL> void kick_drift();
-  template <bool ALL> void kick();
+  template <bool ALL, bool DRIFT> void kick();
   double dtv, dtf;
   std::vector<double> dtfm;    // dtf / mass per type: no division in the loops
 };
