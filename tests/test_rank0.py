@@ -26,19 +26,24 @@ def test_error_of_rank0_is_raised():
 def test_error_on_rank0_reaches_every_rank_instead_of_a_hang():
     # before, rank 1 went on to the next collective and waited for ever; the timeout is the
     # failure mode this guards against
+    # each rank records whether it raised; rank 0 alone prints, so the ranks' output cannot
+    # interleave on the shared stdout
     script = (
         "from mpi4py import MPI\n"
         "from driver.rank0 import on_rank0\n"
         "comm = MPI.COMM_WORLD\n"
         "def fail():\n"
         "    raise RuntimeError('rank 0 failed')\n"
+        "raised = False\n"
         "try:\n"
         "    on_rank0(comm, fail)\n"
         "except RuntimeError:\n"
-        "    print(f'raised on {comm.rank}', flush=True)\n"
-        "comm.Barrier()\n"
+        "    raised = True\n"
+        "everyone = comm.gather(raised, root=0)\n"
+        "if comm.rank == 0:\n"
+        "    print(everyone, flush=True)\n"
     )
     mpiexec = Path(sys.executable).parent / "mpiexec"
     out = subprocess.run([str(mpiexec), "-n", "2", sys.executable, "-c", script], cwd=ROOT,
                          capture_output=True, text=True, timeout=60, check=True).stdout
-    assert sorted(out.split("\n")[:-1]) == ["raised on 0", "raised on 1"]
+    assert out.strip() == "[True, True]"
