@@ -195,6 +195,18 @@ def row_restitution_out_of_range(alpha: str) -> Row:
                        lambda: _step(holder["lmp"]))
 
 
+# 200 steps of two overlapping disks; thermo ke is the total kinetic energy
+OVERLAP_RUN = """pair_style ihs/disk
+pair_coeff * * restitution 0.9 contact_time 0.01 diameter 1
+neighbor 0.3 bin
+fix integrate all nve/disk
+timestep 2e-4
+thermo_style custom step ke
+thermo_modify norm no
+run 200
+"""
+
+
 def _write_two_disk_data(path: Path, separation: float) -> Path:
     path.write_text(f"""two disks, {separation} sigma apart
 
@@ -232,15 +244,8 @@ atom_style atomic
 atom_modify map array
 comm_modify vel yes
 read_data {data}
-pair_style ihs/disk
-pair_coeff * * restitution 0.9 contact_time 0.01 diameter 1
-neighbor 0.3 bin
-fix integrate all nve/disk
-timestep 2e-4
-thermo_style custom step ke
-run 200
-""")
-        holder["ke"] = lmp.get_thermo("ke") * 2   # total (thermo ke is per atom in lj units)
+""" + OVERLAP_RUN)
+        holder["ke"] = lmp.get_thermo("ke")
     row = refused_row("overlap", setting, action, lambda: _step(holder["lmp"]))
     if row.verdict == "accepted":
         # the spring pushes the pair apart: kinetic energy from nothing, k δ²/2 of it
@@ -264,15 +269,7 @@ create_atoms 1 single 7.0 2.0 0.0 units box
 mass 1 1.0
 velocity all set 0 0 0
 set atom 3 vx 100
-pair_style ihs/disk
-pair_coeff * * restitution 0.9 contact_time 0.01 diameter 1
-neighbor 0.3 bin
-fix integrate all nve/disk
-timestep 2e-4
-thermo_style custom step ke
-thermo_modify norm no
-run 200
-""")
+""" + OVERLAP_RUN)
         holder["ke"] = lmp.get_thermo("ke")
     row = refused_row("overlap", "two disks at rest 0.8σ apart (overlap 0.2σ) + a third disk "
                       "elsewhere at speed 100", action, lambda: _step(holder["lmp"]))
