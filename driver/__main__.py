@@ -14,6 +14,7 @@ import argparse
 import sys
 from dataclasses import fields
 
+from driver.plugin import PLUGIN_CHANGED
 from driver.settings import RunSettings
 
 # command-line flag -> RunSettings field (every field is settable)
@@ -53,6 +54,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--stop-after-chunks", type=int, default=None,
                      help="debug: stop (as if killed) after this many chunks of this session")
     run.add_argument("--plugin", default=None, help="path of ihsdiskplugin.so")
+    run.add_argument("--plugin-changed", choices=PLUGIN_CHANGED, default="refuse",
+                     help="what to do with a run folder made by another build of the plugin "
+                          "(default refuse; the pipeline restarts it)")
     return parser
 
 
@@ -87,7 +91,8 @@ def main(argv=None) -> int:
     from driver.run import CoolingRun
     try:
         CoolingRun(settings, args.out, MPI.COMM_WORLD, progress_seconds=args.progress_seconds,
-                   stop_after_chunks=args.stop_after_chunks, plugin=args.plugin).compute()
+                   stop_after_chunks=args.stop_after_chunks, plugin=args.plugin,
+                   plugin_changed=args.plugin_changed).compute()
     except ValueError as error:       # e.g. the folder holds a run with other settings
         if MPI.COMM_WORLD.Get_rank() == 0:
             print(f"python -m driver run: {error}", file=sys.stderr)

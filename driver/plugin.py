@@ -7,21 +7,32 @@ the failure would surface later as "Unrecognized pair style". Here it is caught 
 from __future__ import annotations
 
 import ctypes
+import hashlib
 import os
 from pathlib import Path
 
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_PLUGIN = PROJECT_ROOT / "build" / "plugin" / "ihsdiskplugin.so"
 PAIR_STYLE = "ihs/disk"
+# A run folder made by another build of the plugin: refuse it, or start it over (the pipeline's
+# choice: it reruns a run exactly when the plugin changed)
+PLUGIN_CHANGED = ("refuse", "restart")
 
 
 class PluginError(RuntimeError):
     """The plugin file is missing or LAMMPS could not load it."""
 
 
-def plugin_path() -> Path:
-    """Path of the built plugin: $IHS_PLUGIN if set, else build/plugin/ihsdiskplugin.so."""
-    path = Path(os.environ.get("IHS_PLUGIN", DEFAULT_PLUGIN))
+def plugin_fingerprint(path) -> str:
+    """sha256 of the plugin file: a run records it, and a run folder made by another build of
+    the plugin is not resumed or taken as complete (its trajectories are another code's)."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def plugin_path(path=None) -> Path:
+    """Path of the plugin: `path` if given, else $IHS_PLUGIN if set, else
+    build/plugin/ihsdiskplugin.so; a PluginError if there is no such file."""
+    path = Path(path if path is not None else os.environ.get("IHS_PLUGIN", DEFAULT_PLUGIN))
     if not path.is_file():
         raise PluginError(
             f"plugin file {path} not found: build it with 'bash scripts/bootstrap.sh' "

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 import os
 import platform
+import shutil
 import sys
 import time
 from importlib import metadata
@@ -29,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from driver.checkpoint import Checkpoint, read_json, write_json_atomic
+from driver.plugin import PLUGIN_CHANGED
 from driver.rank0 import on_rank0
 from driver.rescaling import CollisionRateModel, CompensatedSum, RescalingState, \
     rescaling_factor
@@ -38,6 +40,9 @@ TIMESERIES_COLUMNS = ("step", "t_sim", "t", "tau", "omega", "E", "lambda", "kapp
                       "collisions", "dissipated")
 FRAME_COLUMNS = ("file", "step", "tau", "t", "lambda", "E")
 KAPPA_MEAN_FROM_TAU = 1.0     # the realised-κ summary skips the start (few collisions, noisy)
+# The realised κ is off the set one where Enskog's collision rate is (dense gas: 1.4x at
+# φ = 0.75); beyond this relative distance the run's accuracy is not the one asked for.
+KAPPA_REALISED_WARN = 0.2
 # A gas whose collisions per unit sqrt(E)·time (smoothed over ~2 collisions per particle) fell
 # below 1/100 of the Maxwell gas's has stopped colliding: its energy sits in a flow of lanes
 # that slide past each other (seen at N = 100, φ = 0.4, α = 0.85 after τ ≈ 800). Going on would
@@ -62,7 +67,8 @@ class CoolingRun:
     """Runs (or resumes) one freely cooling gas into the folder `out`."""
 
     def __init__(self, settings: RunSettings, out, comm=None, progress_seconds: float = 5.0,
-                 stop_after_chunks: int | None = None, plugin=None, progress_stream=None):
+                 stop_after_chunks: int | None = None, plugin=None, progress_stream=None,
+                 plugin_changed: str = "refuse"):
         if comm is None:
             from mpi4py import MPI
             comm = MPI.COMM_WORLD
@@ -70,6 +76,10 @@ class CoolingRun:
             raise ValueError(f"stop_after_chunks must be >= 1 or None, got {stop_after_chunks!r}")
         if not progress_seconds > 0:
             raise ValueError(f"progress_seconds must be > 0, got {progress_seconds!r}")
+        if plugin_changed not in PLUGIN_CHANGED:
+            raise ValueError(f"plugin_changed must be one of {PLUGIN_CHANGED}, "
+                             f"got {plugin_changed!r}")
+        self.plugin_changed = plugin_changed
         self.settings = settings
         self.out = Path(out)
         self.comm = comm
@@ -127,6 +137,12 @@ class CoolingRun:
 
     # --- set-up -------------------------------------------------------------------------------
     def _check_existing(self) -> dict | None:
+        from driver.plugin import PluginError, plugin_fingerprint, plugin_path
+        try:
+            plugin = plugin_path(self.plugin)
+        except PluginError as error:
+            raise RunRefused(str(error)) from None
+        self._fingerprint = on_rank0(self.comm, lambda: plugin_fingerprint(plugin))
         previous = on_rank0(self.comm, lambda: read_json(self.out / "run.json"))
         if previous is None:
             return None
@@ -136,7 +152,27 @@ class CoolingRun:
             text = ", ".join(f"{k}: {a!r} there, {b!r} here" for k, (a, b) in differs.items())
             raise ValueError(f"{self.out} holds a run with other settings ({text}); "
                              f"use another --out or delete it")
+        made_by = previous.get("plugin_sha256")
+        if made_by != self._fingerprint:
+            what = (f"plugin sha256 {made_by[:12]}…" if made_by else "no plugin fingerprint")
+            if self.plugin_changed == "refuse":
+                raise ValueError(
+                    f"{self.out} holds a run made with another build of the plugin ({what}; "
+                    f"{plugin} is {self._fingerprint[:12]}…): its trajectory is not this "
+                    f"plugin's. Use another --out, or --plugin-changed restart to start it over")
+            self._say(f"{self.out}: made with another build of the plugin ({what}): "
+                      f"starting it over")
+            self._discard_run()
+            return None
         return previous
+
+    def _discard_run(self) -> None:
+        """Forget a run: run.json first, so that a half-discarded folder never looks like a run;
+        the tables and dumps are truncated by the fresh start."""
+        if self.is_root:
+            (self.out / "run.json").unlink(missing_ok=True)
+            shutil.rmtree(self.out / "checkpoint", ignore_errors=True)
+        self.comm.Barrier()
 
     def _prepare_folder(self, resume: bool) -> None:
         if self.is_root:
@@ -235,6 +271,11 @@ class CoolingRun:
         self._say(f"{self.out}: complete, tau = {self.tau:.6g}, t = {self.rescaling.time:.6g}, "
                   f"E = {self.energy:.4g}, realised kappa = {kappa_mean:.4g}, "
                   f"wall {wall:.1f} s")
+        if abs(kappa_mean / s.kappa - 1.0) > KAPPA_REALISED_WARN:
+            self._say(f"warning: the realised kappa {kappa_mean:.4g} is {kappa_mean / s.kappa:.2f}x "
+                      f"the set kappa = {s.kappa} (Enskog's collision rate, which sets the "
+                      f"contact time, is off at phi = {s.phi}): for the accuracy of kappa = "
+                      f"{s.kappa}, run with kappa = {s.kappa ** 2 / kappa_mean:.3g}")
 
     def _finished(self) -> bool:
         s = self.settings
@@ -431,7 +472,8 @@ class CoolingRun:
             return
         s = self.settings
         data = {**s.to_dict(), **s.derived(), **self._contact, "status": status,
-                "ranks": self.comm.Get_size(), "versions": _versions()}
+                "ranks": self.comm.Get_size(), "plugin_sha256": self._fingerprint,
+                "versions": _versions()}
         if summary:
             data.update(summary)
         write_json_atomic(self.out / "run.json", data)

@@ -19,11 +19,15 @@ from driver.rescaling import RESCALE_RULES
 
 from analysis.theory import box_length, collision_frequency
 
-MIN_STEPS_PER_CONTACT = 5      # the plugin refuses fewer; restitution error of Verlet ~4% there
+MIN_STEPS_PER_CONTACT = 5      # the fewest the trade benchmark measured (the fast preset)
 # Measured (README, stiffness convergence at N = 400): the collision rate falls by ~0.7 kappa
 # and the cooling rate per collision rises by ~0.6 kappa; at kappa = 0.3 the gas collides 20%
 # less often than Enskog. Above 0.1 a soft-disk run is not a hard-disk run at any useful accuracy.
 MAX_KAPPA = 0.1
+# The contact time is set from Enskog's collision rate, which fails near close packing: the
+# realised kappa is 1.4x the set value at phi = 0.75 and 8x at 0.78 (N = 400). The lattice start
+# could pack up to pi/4; a run stops at the schema's 0.75.
+MAX_PHI = 0.75
 # A head-on collision at relative speed v compresses by at most v t_c / pi; 8 thermal speeds is
 # the fastest pair a long run meets. The pair style stops at 0.5 diameters: keep a factor 2.
 FAST_PAIR_SPEED = 8.0
@@ -124,6 +128,10 @@ def _is_real(x) -> bool:
 
 def _validate(s: RunSettings) -> None:
     check_packing(s.N, s.phi)
+    if s.phi > MAX_PHI:
+        raise ValueError(f"phi must be in (0, {MAX_PHI}] for a run (Enskog's collision rate, "
+                         f"which sets the contact time, fails near close packing: the realised "
+                         f"kappa is 8x the set value at phi = 0.78), got {s.phi!r}")
     if not (_is_real(s.alpha) and 0.0 < s.alpha <= 1.0):
         raise ValueError(f"alpha must be in (0, 1] (coefficient of normal restitution), "
                          f"got {s.alpha!r}")
@@ -135,8 +143,8 @@ def _validate(s: RunSettings) -> None:
                          f"more than 7% below the hard-disk value), got {s.kappa!r}")
     if not (_is_int(s.steps_per_contact) and s.steps_per_contact >= MIN_STEPS_PER_CONTACT):
         raise ValueError(f"steps_per_contact must be an integer >= {MIN_STEPS_PER_CONTACT} "
-                         f"(velocity Verlet misses the restitution by ~4% at 5 steps per contact "
-                         f"and the pair style refuses fewer), got {s.steps_per_contact!r}")
+                         f"(the fewest whose time-step error is measured: README, speed "
+                         f"against accuracy), got {s.steps_per_contact!r}")
     if not (_is_real(s.T_ref) and s.T_ref > 0.0):
         raise ValueError(f"T_ref must be a finite temperature > 0, got {s.T_ref!r}")
     overlap = FAST_PAIR_SPEED * math.sqrt(s.T_ref) * s.contact_time / math.pi / DIAMETER
@@ -156,6 +164,9 @@ def _validate(s: RunSettings) -> None:
     if s.E_end is not None and s.E_end >= T0:
         raise ValueError(f"E_end must be in (0, {T0}) (the initial energy per particle is T0), "
                          f"got {s.E_end!r}")
+    if len(set(s.dump_tau)) != len(s.dump_tau):
+        raise ValueError(f"dump_tau entries must be distinct (one dump per τ), "
+                         f"got {list(s.dump_tau)!r}")
     for x in s.dump_tau:
         if not (_is_real(x) and x >= 0.0):
             raise ValueError(f"dump_tau entries must be finite and >= 0, got {x!r}")

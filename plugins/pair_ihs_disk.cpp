@@ -496,7 +496,7 @@ double PairIHSDisk::init_one(int i, int j)
                  "Pair ihs/disk: timestep {} ({:.3g} steps per contact, contact_time {:.6g}) gives "
                  "a mean restitution {:.6g} for types {} {} instead of restitution {}: relative "
                  "error {:.3g} > restitution_tolerance {}. Use {:.0f} or more steps per contact "
-                 "(timestep <= {:.4g}), or 'pair_style ihs/disk calibrate yes'",
+                 "(timestep <= {:.4g}), or 'pair_style ihs/disk calibrate yes' (driver: --calibrate yes)",
                  dt, steps, tc, stats.mean, i, j, alpha, error_rel, restitution_tolerance,
                  std::ceil(needed), tc / std::ceil(needed));
     }

@@ -154,15 +154,34 @@ def render_sbatch(get_submit_command, resources, threads):
     return get_submit_command(_StubJob(resources, threads), params)
 
 
-@pytest.mark.parametrize("override, field", [
-    (["phi=0.9"], "phi"),                      # schema: above 0.75
-    (["dump_tau=[1, 20]"], "dump_tau"),        # cross-field: beyond tau_end = 10
+@pytest.mark.parametrize("override, message", [
+    ("phi: 0.9", "'phi'"),                                   # schema: above 0.75
+    ("dump_tau: [1, 20]", "config 'dump_tau'"),              # cross-field: beyond tau_end = 10
+    ("tau_fit_min: 10", "config 'tau_fit_min'"),             # cross-field: not below tau_end
+    ("figure_runs: [400]", "config 'figure_runs'"),          # cross-field: not a swept N
+    # the driver's own rules, at plan time: κ = 0.05 is too soft for a dilute gas ...
+    ("phi: 0.01", "the run with N = 30: kappa = 0.05 at phi = 0.01"),
+    ("chunk_tau: 20", "chunk_tau must be in (0, 10]"),       # ... and chunk_tau <= 10
 ])
-def test_bad_config_is_refused_naming_the_field(tmp_path, override, field):
-    result = snakemake(tmp_path, "-n", *CONFIGS["test"], "--config", *override)
+def test_bad_config_is_refused_naming_the_field(tmp_path, override, message):
+    # a YAML file, not --config: snakemake reads --config list items as strings
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(override + "\n")
+    result = snakemake(tmp_path, "-n", "--configfile", str(ROOT / "config" / "test.yaml"),
+                       str(bad))
     assert result.returncode != 0
-    assert f"'{field}'" in result.stdout + result.stderr
+    assert message in result.stdout + result.stderr, result.stdout + result.stderr
     assert not (tmp_path / "results").exists()  # refused before anything ran
+
+
+def test_a_good_override_file_passes(tmp_path):
+    # the same mechanism with valid values plans jobs: the refusals above are the values'
+    good = tmp_path / "good.yaml"
+    good.write_text("dump_tau: [1, 2, 10]\ntau_fit_min: 5\nfigure_runs: [30]\n")
+    result = snakemake(tmp_path, "-n", "--configfile", str(ROOT / "config" / "test.yaml"),
+                       str(good))
+    assert result.returncode == 0, result.stderr
+    assert job_counts(result.stdout)["simulate"] == 4
 
 
 # ---------------------------------------------------------------- end to end

@@ -255,3 +255,58 @@ def test_a_plugin_that_fails_to_load_is_reported_as_such(tmp_path):
     with pytest.raises(RunRefused, match="failed to load"):
         CoolingRun(RunSettings(N=30, phi=0.3, tau_end=0.5), tmp_path / "run", plugin=bad,
                    progress_seconds=1e9).compute()
+
+
+def test_dense_gas_warns_that_the_realised_kappa_is_off(tmp_path):
+    # Enskog's rate underestimates the collision rate at φ = 0.75 (measured 1.39x at N = 400):
+    # the run says so and which κ gives the accuracy asked for; at φ = 0.4 it is within 2%
+    import io
+    from driver.run import KAPPA_REALISED_WARN
+    said = {}
+    for phi in (0.4, 0.75):
+        stream = io.StringIO()
+        CoolingRun(RunSettings(N=400, phi=phi, kappa=0.01, steps_per_contact=10, calibrate=True,
+                               tau_end=3.0), tmp_path / f"phi{phi}", progress_seconds=1e9,
+                   progress_stream=stream).compute()
+        said[phi] = stream.getvalue()
+    assert "warning: the realised kappa" not in said[0.4]
+    assert "warning: the realised kappa" in said[0.75], said[0.75]
+    import json
+    for phi, off in ((0.4, False), (0.75, True)):
+        realised = json.loads((tmp_path / f"phi{phi}" / "run.json").read_text())
+        ratio = realised["kappa_realised_mean"] / 0.01
+        assert (abs(ratio - 1.0) > KAPPA_REALISED_WARN) == off, (phi, ratio)
+
+
+def test_a_run_made_by_another_plugin_build_is_refused_or_started_over(tmp_path):
+    # plugin B: the same library with one byte appended (loads the same, another sha256)
+    import hashlib
+    import json
+    import shutil
+    from driver.plugin import DEFAULT_PLUGIN
+    other = tmp_path / "other" / "ihsdiskplugin.so"
+    other.parent.mkdir()
+    shutil.copy(DEFAULT_PLUGIN, other)
+    with open(other, "ab") as f:
+        f.write(b"\0")
+    out = tmp_path / "run"
+    base = [sys.executable, "-m", "driver", "run", "--out", str(out), "--N", "30", "--phi", "0.3",
+            "--tau-end", "0.5"]
+
+    def driver(*extra):
+        return subprocess.run(base + list(extra), cwd=ROOT, capture_output=True, text=True,
+                              timeout=120)
+    assert driver().returncode == 0
+    first = (out / "timeseries.csv").read_text()
+    refused = driver("--plugin", str(other))
+    assert refused.returncode == 2
+    assert "another build of the plugin" in refused.stderr, refused.stderr
+    assert "already complete" in driver().stderr          # the same build: nothing to do
+    restarted = driver("--plugin", str(other), "--plugin-changed", "restart")
+    assert restarted.returncode == 0, restarted.stderr
+    assert "starting it over" in restarted.stderr
+    made = json.loads((out / "run.json").read_text())
+    assert made["status"] == "complete"
+    assert made["plugin_sha256"] == hashlib.sha256(other.read_bytes()).hexdigest()
+    # the same code (only the file differs): the run made again is the same run
+    assert (out / "timeseries.csv").read_text() == first

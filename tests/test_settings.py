@@ -30,7 +30,8 @@ def test_defaults_are_valid_and_derived_values_follow_their_definitions():
     ({"chunk_tau": 0.0}, "chunk_tau"), ({"record_tau_first": 1.0}, "record_tau_first"),
     ({"records_per_decade": 0}, "records_per_decade"), ({"rescale": "temperature"}, "rescale"),
     ({"smoothing_tau": 0.0}, "smoothing_tau"), ({"checkpoint_every": 0}, "checkpoint_every"),
-    ({"skin": 0.0}, "skin"),
+    ({"skin": 0.0}, "skin"), ({"phi": 0.76}, r"phi must be in \(0, 0.75\]"),
+    ({"dump_tau": (1.0, 2.0, 1.0)}, "distinct"),
 ])
 def test_bad_settings_are_refused_naming_the_parameter(change, name):
     with pytest.raises(ValueError, match=name):
@@ -38,7 +39,7 @@ def test_bad_settings_are_refused_naming_the_parameter(change, name):
 
 
 def test_steps_per_contact_message_gives_range_and_reason():
-    with pytest.raises(ValueError, match=r">= 5 .*restitution"):
+    with pytest.raises(ValueError, match=r">= 5 .*time-step error is measured"):
         RunSettings(steps_per_contact=3)
 
 

@@ -58,9 +58,28 @@ def check_config():
     accuracy()
 
 
+def check_run_settings(accuracy_settings):
+    """Every run's settings through the driver's own validation (driver/settings.py), so that a
+    config the driver would refuse (kappa too large for a dilute gas, chunk_tau > 10, ...) fails
+    here, before any job starts, instead of in each simulate job."""
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+    from driver.settings import RunSettings
+
+    optional = {} if config.get("chunk_tau") is None else {"chunk_tau": config["chunk_tau"]}
+    for N in config["N"]:
+        try:
+            RunSettings(N=N, seed=min(config["seeds"]), phi=config["phi"], alpha=config["alpha"],
+                        tau_end=config["tau_end"], dump_tau=tuple(config["dump_tau"]),
+                        **accuracy_settings, **optional)
+        except ValueError as exc:
+            raise ValueError(f"config, the run with N = {N}: {exc}") from None
+
+
 check_config()
 
 ACCURACY = accuracy()
+check_run_settings(ACCURACY)
 NS = sorted(config["N"])
 SEEDS = sorted(config["seeds"])
 RANKS = config["ranks"]

@@ -8,7 +8,12 @@ localrules:
 
 rule build_plugin:
     input:
-        sources=sorted(str(p) for p in (ROOT / "plugins").glob("*") if p.is_file()),
+        # what the build reads (not plugins/README.md: a doc edit must not rerun every run)
+        sources=sorted(
+            str(p)
+            for p in (ROOT / "plugins").glob("*")
+            if p.suffix in (".cpp", ".h") or p.name == "CMakeLists.txt"
+        ),
     output:
         PLUGIN,
     log:

@@ -6,9 +6,9 @@
 
 rule simulate:
     input:
-        # A rebuilt plugin (newer .so) reruns this rule, but the driver keeps a complete run
-        # folder as it is: after a real plugin change, use a new results folder. (Not ancient():
-        # with snakemake 9.27 an ancient input whose producer must run stops the DAG there.)
+        # A rebuilt plugin (newer .so) reruns this rule; the driver compares the plugin's sha256
+        # with the one in run.json and starts a run made by another build over
+        # (--plugin-changed restart), and keeps it when the rebuild left the same bytes.
         plugin=PLUGIN,
     output:
         marker=f"{RESULTS}/runs/N{{N}}/seed{{seed}}/run.complete",
@@ -28,6 +28,7 @@ rule simulate:
         # OMP_NUM_THREADS=1: one thread per rank (snakemake would export threads = ranks).
         # The marker is written only if run.json reports "status": "complete".
         "OMP_NUM_THREADS=1 {params.mpi} {params.py} -m driver run --plugin {input.plugin}"
+        " --plugin-changed restart"
         " --out {params.run} --N {wildcards.N} --seed {wildcards.seed} {params.settings}"
         " > {log} 2>&1"
         " && grep -Eq '\"status\"[[:space:]]*:[[:space:]]*\"complete\"' {params.run}/run.json"
