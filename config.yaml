@@ -19,7 +19,7 @@ alpha: 0.85                       # restitution coefficient
 # per collision from the kappa -> 0 limit (+- ~1 %), and the wall time to tau = 600 on one core:
 #   fast      -1.2 % / +1.6 %    2-3 s
 #   balanced  -0.6 % / +0.8 %    4-6 s
-#   precise   -0.3 % / +0.6 %    8-9 s
+#   precise   -0.2 % / +0.6 %    8-9 s
 preset: balanced
 kappa: 0.01
 steps_per_contact: 10
@@ -36,7 +36,7 @@ dump_tau: [1, 2, 5, 10, 20, 50, 100, 200, 300, 400, 500, 600]
 chunk_tau: null                   # null: driver default
 tau_fit_min: null                 # late-time fit windows start here; null: analysis default (200)
 
-ranks: 1                          # MPI ranks per run (1 is fastest below N ~ 4000)
+ranks: 1                          # MPI ranks per run (1 is fastest below N ~ 2000-6000)
 launcher: .venv/bin/mpiexec       # used when ranks > 1; relative to the project root
 
 figure_runs: [400]                # per-run figures (3, 4, 5, 7) for these N, first seed

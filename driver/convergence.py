@@ -109,7 +109,25 @@ class ConvergenceCheck:
             replace(self.base, kappa=k)            # validates each setting before any compute
         for n in self.steps_per_contact:
             replace(self.base, steps_per_contact=n)
+        self._check_window()
         self.out = Path(self.out)
+
+    def _check_window(self) -> None:
+        """The window must hold >= 3 of the records the runs will write (window_mask's need),
+        known from the record spacing before any run."""
+        lo, hi = self.window
+        end = self.base.tau_end
+        if not (0.0 <= lo < hi and (end is None or hi <= end)):
+            raise ValueError(f"window must be (tau_min, tau_max) with 0 <= tau_min < tau_max "
+                             f"<= tau_end = {end}, got {tuple(self.window)}")
+        records, index = int(lo == 0.0), 1           # record 0 is τ = 0
+        while (tau := self.base.record_tau(index)) <= hi:
+            records += tau >= lo
+            index += 1
+        if records < 3:
+            raise ValueError(f"window {tuple(self.window)} holds {records} records of the runs "
+                             f"(need >= 3; records are {self.base.chunk_tau} apart late): "
+                             f"widen it")
 
     def run_folder(self, kappa, nc, seed) -> Path:
         return self.out / f"kappa{kappa:g}_nc{nc}_seed{seed}"

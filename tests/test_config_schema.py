@@ -111,3 +111,16 @@ def test_defaults_fill_optional_keys():
     assert config["preset"] is None and config["chunk_tau"] is None
     assert config["figure_runs"] == [] and config["theory_figures"] is True
     assert config["convergence"] == {"enabled": False, "args": []}
+
+
+def test_schema_ranges_are_the_drivers():
+    # the schema repeats the driver's limits (JSON cannot import them): they must agree, and
+    # check_run_settings in the workflow applies the driver's rules at plan time anyway
+    from driver.settings import MAX_KAPPA, MAX_PHI, MIN_STEPS_PER_CONTACT
+    props = yaml.safe_load(Path(SCHEMA).read_text())["properties"]
+    assert props["phi"]["maximum"] == MAX_PHI
+    assert props["kappa"]["maximum"] == MAX_KAPPA
+    assert props["steps_per_contact"]["minimum"] == MIN_STEPS_PER_CONTACT
+    preset = props["presets"]["patternProperties"]["^(fast|balanced|precise)$"]["properties"]
+    assert preset["kappa"]["maximum"] == MAX_KAPPA
+    assert preset["steps_per_contact"]["minimum"] == MIN_STEPS_PER_CONTACT

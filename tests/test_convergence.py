@@ -86,3 +86,14 @@ def test_tiny_grid_end_to_end(tmp_path):
 def test_classify_against_tolerance(d, err, expected):
     from driver.convergence import classify
     assert classify(d, err, 0.01) == expected
+
+
+@pytest.mark.parametrize("window, tau_end, message", [
+    ((1.0, 2.0), 0.5, "tau_max <= tau_end"),      # beyond the runs' end
+    ((2.0, 1.0), 6.0, "tau_min < tau_max"),
+    ((2.0, 2.3), 3.0, "holds 2 records"),          # records 0.25 apart: 2.0 and 2.25
+])
+def test_window_the_runs_cannot_fill_is_refused_before_any_run(tmp_path, window, tau_end, message):
+    with pytest.raises(ValueError, match=message):
+        ConvergenceCheck(RunSettings(N=30, tau_end=tau_end), window=window, out=tmp_path / "c")
+    assert not (tmp_path / "c").exists()

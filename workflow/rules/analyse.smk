@@ -4,6 +4,7 @@
 rule analyse:
     input:
         marker=f"{RESULTS}/runs/N{{N}}/seed{{seed}}/run.complete",
+        code=ANALYSIS_CODE,
     output:
         f"{RESULTS}/runs/N{{N}}/seed{{seed}}/analysis.json",
     log:

@@ -19,6 +19,11 @@ def project_python():
 PY = f"env PYTHONPATH={ROOT} {project_python()}"
 
 
+# The analysis code is an input of each job that runs it. An edit reruns the analyses and
+# figures (seconds), never the simulations.
+ANALYSIS_CODE = sorted(str(p) for p in (ROOT / "analysis").rglob("*.py"))
+
+
 ACCURACY_KEYS = ("kappa", "steps_per_contact", "calibrate")
 
 

@@ -1,6 +1,7 @@
-# Stiffness-convergence check (included only when config convergence.enabled is true).
-# Stub: the driver's `convergence` command is wired by passing its options in
-# config convergence.args; the output contract is RESULTS/convergence/convergence.json.
+# Stiffness-convergence check (included only when config convergence.enabled is true): the
+# driver's `convergence` command at the sweep's phi, alpha and calibrate, over its own grid of
+# kappa x steps per contact (N and the grid at the command's defaults; config convergence.args
+# come last and override any of them, e.g. ["--N", "1000", "--seeds", "1", "2"]).
 
 
 rule convergence:
@@ -12,9 +13,13 @@ rule convergence:
         f"{RESULTS}/logs/convergence.log",
     params:
         out=f"{RESULTS}/convergence",
+        scene=(
+            f"--phi {config['phi']} --alpha {config['alpha']}"
+            f" --calibrate {'yes' if ACCURACY['calibrate'] else 'no'}"
+        ),
         args=" ".join(config["convergence"].get("args", [])),
         py=PY,
     threads: RANKS
     shell:
         "OMP_NUM_THREADS=1 IHS_PLUGIN={input.plugin} {params.py} -m driver convergence"
-        " --out {params.out} {params.args} > {log} 2>&1"
+        " --out {params.out} {params.scene} {params.args} > {log} 2>&1"

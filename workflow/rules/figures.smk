@@ -7,6 +7,8 @@ localrules:
 
 
 rule theory_figures:
+    input:
+        code=ANALYSIS_CODE,
     output:
         report(
             directory(f"{RESULTS}/figures/theory"),
@@ -30,6 +32,7 @@ rule run_figures:
     input:
         marker=f"{RESULTS}/runs/N{{N}}/seed{{seed}}/run.complete",
         analysis=f"{RESULTS}/runs/N{{N}}/seed{{seed}}/analysis.json",
+        code=ANALYSIS_CODE,
     output:
         report(
             directory(f"{RESULTS}/figures/runs/N{{N}}_seed{{seed}}"),
@@ -51,6 +54,7 @@ rule sweep_figures:
     input:
         summary=f"{RESULTS}/summary.json",
         markers=[f"{d}/run.complete" for d in all_run_dirs()],
+        code=ANALYSIS_CODE,
     output:
         png=report(
             f"{RESULTS}/figures/fig6_sweep.png",

@@ -9,6 +9,7 @@ rule sweep:
     input:
         analyses=[f"{d}/analysis.json" for d in all_run_dirs()],
         markers=[f"{d}/run.complete" for d in all_run_dirs()],
+        code=ANALYSIS_CODE,
     output:
         report(
             f"{RESULTS}/summary.json",

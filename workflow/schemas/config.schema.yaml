@@ -96,7 +96,7 @@ properties:
   ranks:
     type: integer
     minimum: 1
-    description: MPI ranks per simulation (one core each). At N < ~4000, 1 is fastest.
+    description: MPI ranks per simulation (one core each). 1 is fastest below N ~ 2000-6000 (README, scaling), and at any N when the host takes CPU time away.
   launcher:
     type: string
     minLength: 1
