@@ -53,7 +53,8 @@ def long_runs(base, settings, seeds, tau_long, out):
             s = replace(base, kappa=kappa, steps_per_contact=nc, calibrate=calibrate, seed=seed,
                         tau_end=tau_long, dump_tau=(tau_long,))
             folder = out / f"long_kappa{kappa:g}_nc{nc}_cal{int(calibrate)}_seed{seed}"
-            CoolingRun(s, folder, progress_seconds=1e9).compute()
+            # a benchmark measures this build: runs left by another are redone
+            CoolingRun(s, folder, progress_seconds=1e9, plugin_changed="restart").compute()
             info = json.loads((folder / "run.json").read_text())
             wall += info["wall_seconds_last_session"]       # the session that completed it
             steps += info["steps"]

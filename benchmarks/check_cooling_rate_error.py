@@ -38,7 +38,7 @@ def paired_rates(nc: int, kappa: float, seeds, out: Path) -> dict:
             s = RunSettings(N=400, phi=PHI, alpha=ALPHA, seed=seed, kappa=kappa, steps_per_contact=nc,
                             calibrate=cal, tau_end=6.0)
             folder = out / f"cal{int(cal)}_seed{seed}"
-            CoolingRun(s, folder, progress_seconds=1e9).compute()
+            CoolingRun(s, folder, progress_seconds=1e9, plugin_changed="restart").compute()
             ts = read_timeseries_csv(folder)
             rates[(cal, "cooling")].append(cooling_rate_ratio(ts, ALPHA))
             rates[(cal, "collision")].append(collision_rate_ratio(ts, PHI))

@@ -403,7 +403,8 @@ def driver_run(out: Path, **settings) -> DriverRun:
     from driver.settings import RunSettings
     s = RunSettings(**settings)
     start = time.perf_counter()
-    CoolingRun(s, out, MPI.COMM_SELF, progress_stream=io.StringIO()).compute()
+    CoolingRun(s, out, MPI.COMM_SELF, progress_stream=io.StringIO(),
+               plugin_changed="restart").compute()
     wall = time.perf_counter() - start
     table = np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)
     ts = {name: np.atleast_1d(table[name]) for name in table.dtype.names}

@@ -146,7 +146,9 @@ class ConvergenceCheck:
                 settings = replace(self.base, kappa=kappa, steps_per_contact=nc, seed=seed, dump_tau=())
                 folder = self.run_folder(kappa, nc, seed)
                 start = time.perf_counter()
-                run = CoolingRun(settings, folder, comm, progress_seconds=1e9).compute()
+                # the check is of this build of the plugin: runs made by another are redone
+                run = CoolingRun(settings, folder, comm, progress_seconds=1e9,
+                                 plugin_changed="restart").compute()
                 if run.status == "already complete":     # a rerun of the check reuses the runs
                     wall += json.loads((folder / "run.json").read_text()).get("wall_seconds_last_session", 0.0)
                 else:
