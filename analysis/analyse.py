@@ -286,7 +286,17 @@ def _late_state_averages(frames, N, phi, alpha, tau_fit_min):
     def mean_sem(values):
         return values.mean(), values.std(ddof=1) / np.sqrt(values.size)
 
+    # the premise of the E tail: E ∝ T̄ in the late state. Measured as the change of E/T̄ over
+    # the window from a log-linear fit through the late dumps (1 when stationary)
+    taus = np.array([f.tau for f in late])
+    drift = fits.fit_exponential_decay(taus, ratio)
+    span = taus[-1] - taus[0]
+    change = math.exp(-drift.rate.value * span)
     return {
+        "E_over_T_change": entry(change, sem=change * span * drift.rate.sem, window=window,
+                                 window_of="tau", theory=1.0, theory_label="stationary",
+                                 label="E/T̄ at the window's end over its start (log-linear "
+                                       "fit through the late dumps)"),
         "shear_amplitude_over_v0_late": entry(*mean_sem(scaled), window=window, window_of="tau",
                                               theory=theory.shear_amplitude(N, phi, alpha),
                                               theory_label="A0",

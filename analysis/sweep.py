@@ -17,7 +17,8 @@ that mean, std(ddof=1)/sqrt(n). With a single seed there is no spread to use: th
 standard error (from analysis.json) is reported instead. A quantity whose analysis group was
 skipped (analysis.json "skipped", e.g. no τ > 200 window in a short run) is NaN (null in the
 JSON), and the reasons are listed under sweep "skipped"; a quantity missing without such a
-reason is an error.
+reason is an error. A run that stalled, or whose E/T̄ is not stationary over the late window
+(STATIONARY_CHANGE_MAX), keeps its other quantities but not B and t_e: the tail law assumes both.
 
 The exponent: the tail E ≃ B N^{6/d}/(t − t_e)² has amplitude B·N³ (d = 2); the theory says B
 does not depend on N, so B·N³ ∝ N³. We fit ln(B·N³) = p ln N + c by weighted least squares,
@@ -47,6 +48,11 @@ QUANTITIES = ("shear_amplitude_over_v0", "E_over_T", "T_e_fit", "T_e_from_omega"
 # Settings that must agree between all runs of one sweep (phi, alpha fixed; N varies).
 SWEEP_SETTINGS = ("phi", "alpha", "tau_end", "kappa", "steps_per_contact")
 STALL_EXCLUDED = ("B", "t_e")      # quantities of the tail, meaningless once collisions stop
+# The tail E ≃ B N³/(t − t_e)² needs E ∝ T̄ (the stationary shear state, SCIENCE.md §4). A run
+# whose E/T̄ changes by more than this factor over the late window is not in that state and does
+# not enter B, t_e or the N³ fit. Measured in the paper sweep (τ 200–600): N >= 200 change by
+# <= 1.15x, N = 100 and 150 (k0 near k*⊥, the flow outgrows T̄) by 10x to 1000x.
+STATIONARY_CHANGE_MAX = 2.0
 DIMENSION = 2
 TAIL_SIZE_EXPONENT = 6.0 / DIMENSION  # E tail amplitude ∝ N^{6/d} (x = D⊥k0² ∝ N^{-2/d})
 
@@ -104,12 +110,19 @@ def load_run(run_dir) -> RunResult:
             theory[key] = float(reference)
     skipped = dict(skipped)
     stop = str(settings.get("stop_reason", ""))
-    if stop.startswith("stalled"):
-        # the gas stopped colliding before tau_end: E no longer follows a (t - t_e)^-2 tail,
-        # so this run does not enter B, t_e or the N^3 fit (the other quantities stay, measured)
+    change = _number((analysis.get("E_over_T_change") or {}).get("value"))
+    not_stationary = math.isfinite(change) and not (
+        1.0 / STATIONARY_CHANGE_MAX <= change <= STATIONARY_CHANGE_MAX)
+    if stop.startswith("stalled") or not_stationary:
+        # the gas stopped colliding before tau_end, or its late state is not the stationary
+        # shear state: E does not follow the (t - t_e)^-2 tail of the theory, so this run does
+        # not enter B, t_e or the N^3 fit (the other quantities stay, measured)
         for key in STALL_EXCLUDED:
             values[key] = (float("nan"), float("nan"))
-        skipped["tail"] = stop
+        skipped["tail"] = stop if stop.startswith("stalled") else (
+            f"E/T̄ changed by {change:.3g}x over the late window (allowed "
+            f"1/{STATIONARY_CHANGE_MAX:g} to {STATIONARY_CHANGE_MAX:g}x): not the stationary "
+            f"shear state of the E tail")
     return RunResult(path=run_dir, N=int(settings["N"]), seed=int(settings["seed"]),
                      settings={k: settings[k] for k in SWEEP_SETTINGS}, values=values,
                      theory=theory, skipped=skipped)

@@ -254,3 +254,11 @@ def test_short_run_skips_late_groups(synthetic_run):
     assert analyse.is_entry(result["shear_amplitude_over_v0"])
     a = result["shear_amplitude_over_v0"]
     assert within(a, synthetic_run.scaled_amplitude)
+
+
+def test_late_E_over_T_is_measured_stationary(analysed):
+    # the synthetic late state has a constant E/T̄ (up to each dump's sampling): the fitted
+    # change over τ 200–600 is 1 within its error (9 dumps, 7 degrees of freedom)
+    _, result = analysed
+    assert within(result["E_over_T_change"], 1.0, stats.t.ppf(1 - 0.0015, df=7))
+    assert result["E_over_T_change"]["sem"] < 0.5     # resolved: the sweep's cut is 2x

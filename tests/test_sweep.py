@@ -221,3 +221,22 @@ def test_stalled_runs_do_not_enter_the_tail_fit(tmp_path):
     assert small["N"] == 100 and np.isnan(small["B"]["mean"]) and np.isnan(small["t_e"]["mean"])
     assert 100 not in summary["sweep"]["N_fit"]
     assert summary["sweep"]["skipped"][str(stalled)]["tail"].startswith("stalled")
+
+
+@pytest.mark.parametrize("change, enters", [(1000.0, False), (1e-3, False), (1.15, True),
+                                            (0.8, True)])
+def test_runs_whose_E_over_T_is_not_stationary_do_not_enter_the_tail_fit(tmp_path, change,
+                                                                          enters):
+    # the E tail assumes E ∝ T̄: a run whose E/T̄ changed by 1000x over the late window (as the
+    # N = 150 paper runs) is not in that state; 1.15x (the largest of N >= 200 there) is
+    folders = planted_sweep(tmp_path, Ns=(200, 300, 400), seeds=(1, 2))
+    odd = write_run(tmp_path / "N150" / "seed1", 150, 1, {"B": 0.06, "t_e": -3e17})
+    path = odd / "analysis.json"
+    analysis = json.loads(path.read_text())
+    analysis["E_over_T_change"] = {"value": change, "sem": 0.1, "window": [200, 600]}
+    path.write_text(json.dumps(analysis))
+    summary = sw.SizeSweep().compute(folders + [odd]).summary
+    assert (150 in summary["sweep"]["N_fit"]) == enters
+    if not enters:
+        assert "not the stationary shear state" in summary["sweep"]["skipped"][str(odd)]["tail"]
+        assert np.isnan(summary["runs"][0]["B"]["mean"])

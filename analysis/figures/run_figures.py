@@ -107,10 +107,18 @@ def plot_energy_temperature(timeseries, frames, N, phi, alpha,
         decay = fits.fit_temperature_decay(tau_dumps, [t.value for t in T_dumps],
                                            tau_min=tau_fit_min)
         late = np.linspace(tau_fit_min * 0.5, tau.max(), 100)
-        T_law = decay.T_e.value * np.exp(-theory.temperature_decay_rate(N, phi, alpha) * late)
-        ax.semilogy(late, T_law, **THEORY_STYLE, label="T_e exp(−2xτ) (fitted T_e)")
-        ax.semilogy(late, ratio_theory * T_law, color="k", linestyle="-.", linewidth=1.2,
-                    label="(E/T̄)_theory · T_e exp(−2xτ)")
+        r = decay.rate.value
+        T_fit = decay.T_e.value * np.exp(-r * late)
+        ax.semilogy(late, T_fit, color="C1", linewidth=1.0,
+                    label=f"fit T_e exp(−rτ), τ ≥ {tau_fit_min:g}: r = {r:.4f}")
+        # the theory's slope 2x, through the fit at the window's start (T_e is free in theory)
+        two_x = theory.temperature_decay_rate(N, phi, alpha)
+        T_start = decay.T_e.value * np.exp(-r * tau_fit_min)
+        T_law = T_start * np.exp(-two_x * (late - tau_fit_min))
+        ax.semilogy(late, T_law, **THEORY_STYLE,
+                    label=f"theory slope 2x = {two_x:.4f}, through the fit at τ = {tau_fit_min:g}")
+        ax.semilogy(late, ratio_theory * T_fit, color="k", linestyle="-.", linewidth=1.2,
+                    label="(E/T̄)_theory · fitted T̄")
     except ValueError as error:  # no late window in a short run
         print(f"fig5: no late-time law drawn ({error})", file=sys.stderr)
     final = frames[-1]
