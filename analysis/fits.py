@@ -247,11 +247,16 @@ def fit_line_block_means(x, y, x_min=None, x_max=None, n_blocks=DEFAULT_N_BLOCKS
     blocks = np.array_split(np.arange(xs.size), min(n_blocks, xs.size))
     xb = np.array([xs[b].mean() for b in blocks])
     yb = np.array([ys[b].mean() for b in blocks])
-    weights = np.ones_like(xb)
-    coefficients, covariance = _weighted_line(xb, yb, weights)
-    if relative_noise:  # two passes: weights from the first line's prediction
+    if relative_noise:
+        # two passes: weights from the data, then from the first line's prediction. (Equal
+        # weights in the first pass let the largest y set the intercept: over a window where y
+        # grows 1e13-fold, as E^(-1/2) in a late tail, the line then missed the first points
+        # by 1e9.)
+        coefficients, covariance = _weighted_line(xb, yb, 1.0 / yb**2)
         predicted = coefficients[0] + coefficients[1] * xb
         coefficients, covariance = _weighted_line(xb, yb, 1.0 / predicted**2)
+    else:
+        coefficients, covariance = _weighted_line(xb, yb, np.ones_like(xb))
     return LinearFit(intercept=float(coefficients[0]), slope=float(coefficients[1]),
                      covariance=covariance, window=(float(xs[0]), float(xs[-1])),
                      n_points=int(xs.size), n_blocks=len(blocks))

@@ -228,7 +228,7 @@ def test_stalled_runs_do_not_enter_the_tail_fit(tmp_path):
 def test_runs_whose_E_over_T_is_not_stationary_do_not_enter_the_tail_fit(tmp_path, change,
                                                                           enters):
     # the E tail assumes E ∝ T̄: a run whose E/T̄ changed by 1000x over the late window (as the
-    # N = 150 paper runs) is not in that state; 1.15x (the largest of N >= 200 there) is
+    # N = 150 paper runs) is not in that state; 1.15x and 0.8x (N >= 200 there: 0.78x–1.3x) are
     folders = planted_sweep(tmp_path, Ns=(200, 300, 400), seeds=(1, 2))
     odd = write_run(tmp_path / "N150" / "seed1", 150, 1, {"B": 0.06, "t_e": -3e17})
     path = odd / "analysis.json"

@@ -54,9 +54,14 @@ def _number(x) -> float:
 
 
 def plot_energy_tails(ax, summary: dict, run_dirs) -> None:
-    """E(t) of every run, coloured by N, with each run's fitted tail over its fit window."""
+    """E(t) of every run, coloured by N, with each run's fitted tail over its fit window (runs
+    whose tail the sweep did not use: no fit drawn)."""
     Ns = sorted({int(s["N"]) for s in summary["runs"]})
     colours = {N: plt.cm.viridis(i / max(len(Ns) - 1, 1)) for i, N in enumerate(Ns)}
+    # runs the sweep kept out of the tail (stalled, or not the stationary shear state): their
+    # E(t) is drawn, their tail fit is not
+    no_tail = {Path(path).resolve() for path, why in
+               summary.get("sweep", {}).get("skipped", {}).items() if "tail" in why}
     labelled = set()
     for run in run_dirs:
         N = int(read_settings(run)["N"])
@@ -66,7 +71,7 @@ def plot_energy_tails(ax, summary: dict, run_dirs) -> None:
         label = f"N = {N}" if N not in labelled else None
         labelled.add(N)
         ax.plot(t[keep], E[keep], color=colours.get(N, "grey"), lw=0.9, alpha=0.8, label=label)
-        tail = run_tail(run)
+        tail = None if Path(run).resolve() in no_tail else run_tail(run)
         if tail is None or not np.all(np.isfinite(tail.window)):
             continue
         lo, hi = max(tail.window[0], tail.t_e.value), tail.window[1]
