@@ -243,6 +243,20 @@ def test_tail_recovers_planted_B_and_t_e():
     npt.assert_allclose(fit.evaluate(5e5), B_TAIL * N_TAIL**3 / (5e5 - T_E_TAIL) ** 2, rtol=0.05)
 
 
+def test_tail_over_ten_decades_of_time_keeps_t_e():
+    # a late window of a small box: records even in τ, so t spans 1e4–1e14 and E^(-1/2) 1e13;
+    # the fit must still find t_e (the first pass used to put it at -1e9: a flat model that
+    # missed the window's first points by 1e9)
+    rng = np.random.default_rng(23)
+    t = np.geomspace(3e4, 5e14, 200)
+    E = B_TAIL * N_TAIL**3 / (t - T_E_TAIL) ** 2 * np.exp(rng.normal(scale=0.05, size=t.size))
+    fit = fits.fit_tail(t, E, N_TAIL, t_min=3e4)
+    assert_within_sigmas(fit.B, B_TAIL)
+    assert_within_sigmas(fit.t_e, T_E_TAIL)
+    npt.assert_allclose(fit.evaluate(t[:3]), B_TAIL * N_TAIL**3 / (t[:3] - T_E_TAIL) ** 2,
+                        rtol=0.2)
+
+
 def test_tail_errors_are_calibrated():
     rng = np.random.default_rng(22)
     results = [fits.fit_tail(T_TAIL, tail_sample(rng), N_TAIL, t_min=2e4)
