@@ -31,7 +31,7 @@ from analysis import fits
 # Defaults of the per-run analysis (one place; the CLI and the figures use these).
 TAU_FIT_MIN = 200.0  # late-time window τ > 200 (SCIENCE.md §4, N = 400)
 HAFF_TAU_MAX = 5.0  # homogeneous cooling: τ < ~5, before the shear mode has grown
-GROWTH_TAU_MAX = 50.0  # linear growth of the shear modes from thermal noise (N = 400)
+GROWTH_TAU_MAX = 20.0  # linear noise-driven growth; by τ = 50 the nonlinear term cuts z(k0) by ~20%
 PROFILE_BINS = 16  # strips for δñ(y), δT̃(y): ~25 disks per strip at N = 400
 T0 = 1.0  # initial temperature (units)
 MASS = 1.0
@@ -100,13 +100,13 @@ def shear_mode_numbers(phi, alpha, n_max=3):
 
 
 def transverse_mode_history(frames, phi, alpha):
-    """k (unstable ones only) and the coherent |ũ_k⊥| of each frame.
+    """k (unstable ones only) and the power of each transverse mode in each frame.
 
-    |ũ_k⊥|² is averaged over the vectors of equal |k| after subtracting each one's incoherent
-    floor Σ_j v_j⊥² (its value for uncorrelated positions; N T̄/m, i.e. N/2 in units of v̄0², for
-    a gas at rest): what is left is the coherent flow that grows at z⊥(k); NaN where nothing
-    is left above the floor. v̄0 is from the coarse-grained T̄, which removes every
-    long-wavelength flow mode (not only the k0 shear fitted at late times).
+    The power is 1 + (|u_k⊥|² − Σ_j v_j⊥²)/(N T̄/m), averaged over the vectors of equal |k|:
+    Σ_j v_j⊥² is the incoherent floor (the value for positions uncorrelated with velocities),
+    so the power is 1 for noise and 1 + β g(τ; z) while a noise-driven mode grows at z⊥(k)
+    (fits.growth_from_noise). T̄ is the coarse-grained temperature (every long-wavelength flow
+    removed), so a mode's own flow does not enter its normalisation.
     """
     from analysis import fourier
     from analysis.fields import CoarseGrainedFields
@@ -115,10 +115,10 @@ def transverse_mode_history(frames, phi, alpha):
     L = frames[0].box_length
     kept = [n_sq for n_sq in groups if 2 * np.pi * np.sqrt(n_sq) / L < k_star]
     k = np.array([2 * np.pi * np.sqrt(n_sq) / L for n_sq in kept])
-    amplitudes = np.empty((len(frames), len(kept)))
+    power = np.empty((len(frames), len(kept)))
     for i, frame in enumerate(frames):
         fields = CoarseGrainedFields().compute(frame.positions, frame.velocities, L)
-        v0 = fields.v0_bar
+        thermal = len(frame.positions) * fields.v0_bar**2 / 2.0     # N T̄/m
         for j, n_sq in enumerate(kept):
             modes = groups[n_sq]
             u_k = fourier.particle_modes(frame.positions, frame.velocities, L, modes)
@@ -128,9 +128,8 @@ def transverse_mode_history(frames, phi, alpha):
             v_perp = frame.velocities[:, None, 1] * k_hat[None, :, 0] \
                 - frame.velocities[:, None, 0] * k_hat[None, :, 1]
             floor = np.sum(v_perp**2, axis=0)
-            coherent = np.mean((np.abs(transverse) ** 2 - floor) / v0**2)
-            amplitudes[i, j] = np.sqrt(coherent) if coherent > 0 else np.nan
-    return k, amplitudes
+            power[i, j] = 1.0 + np.mean(np.abs(transverse) ** 2 - floor) / thermal
+    return k, power
 
 
 def profiles_of(frame, shear: fits.ShearStateFit, n_bins=PROFILE_BINS):
@@ -309,29 +308,22 @@ def _late_state_averages(frames, N, phi, alpha, tau_fit_min):
 
 
 def _growth(frames, phi, alpha, growth_tau_max):
-    from analysis import theory
-
-    early = [f for f in frames if f.tau <= growth_tau_max]
+    """The power history of the unstable shear modes at the early dumps. One run holds one
+    realisation of each mode (two independent vectors per |k|), too few to fit z⊥(k) alone: the
+    sweep fits it to the mean over seeds (analysis/sweep.py)."""
+    # a dump's realised τ overshoots its target by a fraction of a chunk (< 1%): select by
+    # the target, so that every seed has the same dumps
+    early = [f for f in frames if f.tau <= growth_tau_max * 1.01]
     if len(early) < 3:
-        raise ValueError(f"{len(early)} dumps with τ <= {growth_tau_max}; at least 3 are needed")
-    k, amplitudes = transverse_mode_history(early, phi, alpha)
-    growth = fits.fit_growth_rates([f.tau for f in early], amplitudes, k)
-    out = {
-        "gamma0_growth": entry(growth.gamma0, window=growth.window, window_of="tau",
-                               theory=theory.gamma0(alpha), theory_label="(1 − α²)/(2d)",
-                               label="γ0 from z⊥(k) = γ0 − D⊥k²"),
-        "D_perp_growth": entry(growth.D_perp, window=growth.window, window_of="tau",
-                               theory=theory.D_perp(phi), theory_label="Enskog",
-                               label="D⊥ from z⊥(k) = γ0 − D⊥k²")
-        | {"theory_paper": theory.D_PERP_PAPER},
-    }
-    for kj, z, z_sem in zip(growth.k, growth.z, growth.z_sem):
-        n = kj / k[0]
-        out[f"z_perp_k{n:.3g}k0"] = entry(z, sem=z_sem, window=growth.window, window_of="tau",
-                                          theory=theory.z_perp(kj, phi, alpha),
-                                          theory_label="γ0 − D⊥k²",
-                                          label=f"z⊥ at k = {kj:.4g} (per collision)")
-    return out
+        raise ValueError(f"{len(early)} dumps with τ <= {growth_tau_max}; at least 3 are "
+                         f"needed")
+    k, power = transverse_mode_history(early, phi, alpha)
+    if k.size < 1:
+        raise ValueError("no unstable shear mode (k0 >= k*⊥)")
+    return {"mode_power": {"tau": [f.tau for f in early], "k": k.tolist(),
+                           "power": power.tolist(),
+                           "label": "|ũ_k⊥|² over its incoherent floor, per unstable |k|, "
+                                    "at the early dumps (1 for noise)"}}
 
 
 # ---------------------------------------------------------------- the whole run

@@ -68,6 +68,7 @@ class RunResult:
     values: dict   # key -> (value, sem)
     theory: dict   # key -> theory value (only keys that have one)
     skipped: dict  # analysis groups that could not be measured -> reason
+    mode_power: dict | None = None  # early shear-mode power history (analysis.json), if any
 
 
 def _number(x) -> float:
@@ -125,7 +126,7 @@ def load_run(run_dir) -> RunResult:
             f"shear state of the E tail")
     return RunResult(path=run_dir, N=int(settings["N"]), seed=int(settings["seed"]),
                      settings={k: settings[k] for k in SWEEP_SETTINGS}, values=values,
-                     theory=theory, skipped=skipped)
+                     theory=theory, skipped=skipped, mode_power=analysis.get("mode_power"))
 
 
 def seed_statistics(values, sems) -> tuple[float, float]:
@@ -183,6 +184,52 @@ def fit_power_law(N, y, y_sem) -> PowerLawFit:
                        log_prefactor=float(coefficients[1]),
                        log_prefactor_sem=float(np.sqrt(covariance[1, 1])),
                        chi2=chi2, dof=dof, N=tuple(int(n) for n in N[keep]))
+
+
+def shear_mode_growth(group) -> dict | None:
+    """z⊥(k) of one N from the seed-mean power of its early shear modes (fits.fit_growth_rates
+    with the seeds' sem), and the line z = γ0 − D⊥k² through them. None without power tables;
+    {"note": why} when they cannot be fitted (one seed, one k, dumps that differ)."""
+    from analysis import fits, theory
+
+    tables = [r.mode_power for r in group if r.mode_power]
+    if not tables:
+        return None
+    k = tables[0]["k"]
+    taus = [np.asarray(t["tau"], dtype=float) for t in tables]
+    # the dumps are at the same target τ; the realised ones differ by less than a chunk
+    same = all(len(t["k"]) == len(k) and np.allclose(t["k"], k, rtol=1e-12)
+               and t_run.shape == taus[0].shape and np.allclose(t_run, taus[0], rtol=0.05,
+                                                                 atol=0.3)
+               for t, t_run in zip(tables, taus))
+    if not same:
+        return {"note": "the seeds' early dumps or mode sets differ: no seed mean"}
+    tau = np.mean(taus, axis=0)
+    if len(tables) < 2:
+        return {"note": "one seed: the power of a single realisation is too noisy to fit"}
+    power = np.array([t["power"] for t in tables])
+    mean = power.mean(axis=0)
+    sem = power.std(axis=0, ddof=1) / math.sqrt(len(tables))
+    phi, alpha = group[0].settings["phi"], group[0].settings["alpha"]
+    z_theory = [float(theory.z_perp(kj, phi, alpha)) for kj in k]
+    if len(k) == 1:       # k0 alone is unstable: its z, no line
+        try:
+            z, _ = fits.fit_noise_driven_growth(tau, mean[:, 0], sem[:, 0])
+        except ValueError as error:
+            return {"note": str(error), "k": list(k)}
+        return {"k": list(k), "z": [z.value], "z_sem": [z.sem], "z_theory": z_theory,
+                "window": [float(tau.min()), float(tau.max())], "seeds": len(tables)}
+    try:
+        fit = fits.fit_growth_rates(tau, mean, k, sem)
+    except ValueError as error:
+        return {"note": str(error), "k": list(k)}
+    return {"k": list(k), "z": fit.z.tolist(), "z_sem": fit.z_sem.tolist(),
+            "z_theory": z_theory,
+            "gamma0": {"mean": fit.gamma0.value, "sem": fit.gamma0.sem},
+            "gamma0_theory": float(theory.gamma0(alpha)),
+            "D_perp": {"mean": fit.D_perp.value, "sem": fit.D_perp.sem},
+            "D_perp_theory": float(theory.D_perp(phi)), "window": list(fit.window),
+            "seeds": len(tables)}
 
 
 def _weighted_mean(values, sems) -> tuple[float, float]:
@@ -245,6 +292,9 @@ class SizeSweep:
                 entry[key] = {"mean": mean, "sem": sem}
                 if key in group[0].theory:
                     entry[f"{key}_theory"] = group[0].theory[key]
+            growth = shear_mode_growth(group)
+            if growth is not None:
+                entry["growth"] = growth
             sizes.append(entry)
         self._sizes = sizes
         self._B_theory = next((s["B_theory"] for s in sizes if "B_theory" in s), None)

@@ -7,7 +7,8 @@ writes a run folder in the ARCHITECTURE.md formats for N = 400, φ = 0.4, α = 0
   through a random collision clock (exponential waits, records at whole collisions),
   0.3 % multiplicative noise on E;
 * early dumps (τ = 1 … 20) with transverse modes at k0, √2 k0, 2k0 growing at the theory's
-  z⊥(k) = γ0 − D⊥k² over Maxwellian noise;
+  z⊥(k) = γ0 − D⊥k² as noise-driven modes do (coherent power ∝ (e^{2zτ} − 1)/(2z),
+  fits.growth_from_noise) over Maxwellian noise;
 * late dumps (τ = 200, 250, … 600) in the shear state ê_x A0 v̄0 cos(k0 y + θ), with a planted
   half-period density modulation δñ = ε cos 2(k0y + θ) and δT̃ = −ratio·ε cos 2(k0y + θ).
 Every check is "within 3 standard errors of the planted (= theory) value" unless stated.
@@ -22,12 +23,12 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from analysis import analyse, theory
+from analysis import analyse, fits, theory
 
 N, PHI, ALPHA, THETA, EPSILON = 400, 0.4, 0.85, 0.7, 0.15
 EARLY_TAU = tuple(float(t) for t in range(1, 21))  # every collision: 8 blocks of 2–3 dumps
 LATE_TAU = tuple(float(t) for t in range(200, 601, 50))  # 9 dumps: 8 blocks
-INITIAL_MODE_AMPLITUDE = 0.3  # ũ of each planted early mode at τ = 0
+INITIAL_MODE_AMPLITUDE = 0.3  # ũ of each planted early mode at τ = 1 (it grows from 0)
 HEADER = "step,t_sim,t,tau,omega,E,lambda,kappa,collisions,dissipated"
 PLANTED = "planted_late_state.json"  # per late dump: the planted T̄, A/v̄0, E/T̄ (test truth)
 
@@ -122,7 +123,7 @@ def write_theory_run(path, seed=3):
             positions = rng.uniform(0.0, L, size=(N, 2))
             velocities = rng.normal(scale=np.sqrt(T), size=(N, 2))
             for (n_vec, direction), z in zip(early_modes, planted["z"]):
-                a = INITIAL_MODE_AMPLITUDE * np.exp(z * tau_k)
+                a = INITIAL_MODE_AMPLITUDE * np.sqrt(fits.growth_from_noise(tau_k, z))
                 velocities += np.outer(a * v0 * np.cos(k0 * positions @ n_vec), direction)
         else:
             positions = np.column_stack([rng.uniform(0.0, L, N),
@@ -164,8 +165,7 @@ def test_every_group_measured(analysed):
     assert result["skipped"] == {}
     for key in ("shear_amplitude_over_v0", "E_over_T", "shear_amplitude_over_v0_late",
                 "E_over_T_late", "T_e_fit", "T_e_from_omega", "t_e", "B",
-                "dT_dn_ratio", "T_bar", "E", "v0", "gamma0_haff", "omega0", "gamma0_growth",
-                "D_perp_growth"):
+                "dT_dn_ratio", "T_bar", "E", "v0", "gamma0_haff", "omega0"):
         item = result[key]
         assert analyse.is_entry(item), key
         assert set(item) >= {"value", "sem", "window", "theory"}, key
@@ -228,15 +228,17 @@ def test_haff_and_collision_frequency(analysed):
 
 
 def test_growth_rates(analysed):
-    # each z comes from 8 block means (6 degrees of freedom): the 3-sigma-equivalent (99.7 %)
-    # tolerance is the Student-t quantile, not 3
+    # the run's mode power table (the sweep fits the seed mean; here one synthetic run whose
+    # planted modes are deterministic) gives the planted z⊥(k): 20 dumps, 18 degrees of freedom
     _, result = analysed
-    n_sigma = stats.t.ppf(1 - 0.0015, df=6)
-    for key, item in result.items():
-        if key.startswith("z_perp_"):
-            assert within(item, item["theory"], n_sigma), key
-    assert within(result["gamma0_growth"], theory.gamma0(ALPHA), n_sigma)
-    assert within(result["D_perp_growth"], theory.D_perp(PHI), n_sigma)
+    table = result["mode_power"]
+    assert len(table["tau"]) == len(EARLY_TAU) and len(table["k"]) == 3
+    fit = fits.fit_growth_rates(table["tau"], table["power"], table["k"])
+    n_sigma = stats.t.ppf(1 - 0.0015, df=18)
+    for kj, z, z_sem in zip(fit.k, fit.z, fit.z_sem):
+        assert abs(z - theory.z_perp(kj, PHI, ALPHA)) < n_sigma * z_sem, (kj, z, z_sem)
+    assert within(fit.gamma0.as_dict(), theory.gamma0(ALPHA), n_sigma)
+    assert within(fit.D_perp.as_dict(), theory.D_perp(PHI), n_sigma)
 
 
 def test_cli_writes_json(analysed):

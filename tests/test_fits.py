@@ -333,18 +333,38 @@ def test_half_period_bad_input():
 # ------------------------------------------------------------------ growth rates
 
 def test_growth_rates_recover_gamma0_and_D():
+    # noise-driven modes: power = 1 + β (e^{2zτ} − 1)/(2z), 5% multiplicative noise, given sems
     gamma0, D = 0.0694, 0.34
     k = K0 * np.array([1.0, np.sqrt(2.0), 2.0])
-    tau = np.linspace(0.0, 40.0, 80)
+    tau = np.linspace(0.5, 40.0, 80)
     rng = np.random.default_rng(41)
     z_planted = gamma0 - D * k**2
-    amplitudes = np.exp(np.outer(tau, z_planted)
-                        + rng.normal(scale=0.05, size=(tau.size, k.size)))
-    fit = fits.fit_growth_rates(tau, amplitudes, k, tau_max=40.0)
+    power = np.column_stack([1.0 + 0.15 * fits.growth_from_noise(tau, z) for z in z_planted])
+    power *= np.exp(rng.normal(scale=0.05, size=power.shape))
+    fit = fits.fit_growth_rates(tau, power, k, 0.05 * power, tau_max=40.0)
     for j in range(k.size):
         assert abs(fit.z[j] - z_planted[j]) < 3 * fit.z_sem[j]
     assert_within_sigmas(fit.gamma0, gamma0)
     assert_within_sigmas(fit.D_perp, D)
+
+
+@pytest.mark.parametrize("z", [0.052, 0.035, 0.001, -0.02])
+def test_noise_driven_growth_is_recovered_exactly_at_the_dumps(z):
+    # the early dumps of the default config, noise-free: round-off only. A pure exponential
+    # through the coherent amplitude √(power − 1) gives z = 0.102 for 0.052 (the old bias)
+    tau = np.array([1.0, 2.0, 5.0, 10.0, 20.0])
+    power = 1.0 + 0.15 * fits.growth_from_noise(tau, z)
+    rate, strength = fits.fit_noise_driven_growth(tau, power)
+    assert rate.value == pytest.approx(z, abs=1e-7)
+    assert strength.value == pytest.approx(0.15, rel=1e-6)
+    assert fits.fit_noise_strength(tau, power, z).value == pytest.approx(0.15, rel=1e-6)
+
+
+def test_growth_from_noise_is_linear_at_first_and_continuous_through_zero():
+    tau = np.array([0.0, 1e-3, 1.0, 10.0])
+    npt.assert_allclose(fits.growth_from_noise(tau, 1e-13), fits.growth_from_noise(tau, 1e-6),
+                        rtol=1e-5)
+    npt.assert_allclose(fits.growth_from_noise(tau[:2], 0.05), tau[:2], rtol=1e-4)
 
 
 def test_growth_rates_bad_input():

@@ -240,3 +240,31 @@ def test_runs_whose_E_over_T_is_not_stationary_do_not_enter_the_tail_fit(tmp_pat
     if not enters:
         assert "not the stationary shear state" in summary["sweep"]["skipped"][str(odd)]["tail"]
         assert np.isnan(summary["runs"][0]["B"]["mean"])
+
+
+def test_growth_rates_are_fitted_to_the_seed_mean_power(tmp_path):
+    # 8 seeds of noise-driven modes (power 1 + β g(τ; z), 30% multiplicative scatter per seed,
+    # as one realisation of two vectors per |k|): the seed mean gives the planted z within errors
+    from analysis import fits
+    rng = np.random.default_rng(5)
+    tau = [1.0, 2.0, 5.0, 10.0, 20.0, 30.0]
+    k = [0.2242, 0.3171, 0.4484]
+    z_planted = [0.0694 - 0.34 * kj**2 for kj in k]
+    runs = []
+    for seed in range(1, 9):
+        power = [[(1.0 + 0.15 * float(fits.growth_from_noise(t, z)))
+                  * math.exp(0.3 * rng.standard_normal()) for z in z_planted] for t in tau]
+        folder = write_run(tmp_path / f"seed{seed}", 400, seed, {"B": B_PLANTED})
+        path = folder / "analysis.json"
+        analysis = json.loads(path.read_text())
+        analysis["mode_power"] = {"tau": [t * (1 + 1e-3 * seed) for t in tau], "k": k,
+                                  "power": power}
+        path.write_text(json.dumps(analysis))
+        runs.append(folder)
+    growth = sw.SizeSweep().compute(runs).summary["runs"][0]["growth"]
+    assert growth["seeds"] == 8
+    for z, z_sem, planted in zip(growth["z"], growth["z_sem"], z_planted):
+        assert abs(z - planted) < 3 * z_sem, (z, z_sem, planted)
+    assert abs(growth["gamma0"]["mean"] - 0.0694) < 3 * growth["gamma0"]["sem"]
+    one = sw.SizeSweep().compute(runs[:1]).summary["runs"][0]["growth"]
+    assert "one seed" in one["note"]

@@ -186,33 +186,36 @@ def plot_haff(timeseries, phi, alpha, haff_tau_max=analyse.HAFF_TAU_MAX, ax=None
 
 
 def plot_shear_growth(frames, phi, alpha, growth_tau_max=analyse.GROWTH_TAU_MAX, ax=None):
-    """Measured early-time z⊥(k) against γ0 − D⊥k²; None when there are < 3 early dumps or
-    fewer than 2 unstable wave numbers (N below ~200 at φ = 0.4: nothing to fit a line to)."""
+    """The power of each unstable shear mode at the early dumps (1 = noise), with the theory's
+    z⊥(k) drawn through it as 1 + β g(τ; z⊥) (β fitted per mode, z fixed). z⊥ itself is fitted
+    by the sweep to the mean over seeds. None when there are < 3 early dumps or no unstable k."""
     from analysis import theory
 
-    early = [f for f in frames if f.tau <= growth_tau_max]
+    early = [f for f in frames if f.tau <= growth_tau_max * 1.01]
     if len(early) < 3:
         return None
-    k, amplitudes = analyse.transverse_mode_history(early, phi, alpha)
-    if len(set(np.round(np.asarray(k, dtype=float), 12))) < 2:
+    k, power = analyse.transverse_mode_history(early, phi, alpha)
+    if k.size == 0:
         return None
-    growth = fits.fit_growth_rates([f.tau for f in early], amplitudes, k)
+    tau = np.array([f.tau for f in early])
     fig, ax = _new_axes(ax)
-    ax.errorbar(k, growth.z, yerr=growth.z_sem, fmt="o", color="C0",
-                label=f"measured, τ ≤ {growth_tau_max:g}")
-    grid = np.linspace(0, 1.15 * theory.k_perp_star(phi, alpha), 200)
-    ax.plot(grid, theory.z_perp(grid, phi, alpha), **THEORY_STYLE,
-            label=f"γ0 − D⊥k², D⊥ = {theory.D_perp(phi):.3f} (Enskog)")
-    ax.plot(grid, theory.z_perp(grid, phi, alpha, D=theory.D_PERP_PAPER), color="0.5",
-            linestyle=":", label=f"D⊥ = {theory.D_PERP_PAPER} (paper)")
-    ax.plot(grid, growth.gamma0.value - growth.D_perp.value * grid**2, color="C0", alpha=0.6,
-            label=f"fit: γ0 = {growth.gamma0.value:.3f} ± {growth.gamma0.sem:.3f}, "
-                  f"D⊥ = {growth.D_perp.value:.2f} ± {growth.D_perp.sem:.2f}")
-    ax.axhline(0, color="0.3", linewidth=0.8)
-    ax.set_xlabel("k (1/σ)")
-    ax.set_ylabel("z⊥ (per collision)")
-    ax.set_title("growth rate of the shear modes")
-    ax.legend(loc="lower left")
+    grid = np.linspace(0.0, tau.max(), 200)
+    for j, kj in enumerate(k):
+        colour = f"C{j % 10}"
+        ax.semilogy(tau, power[:, j], "o", color=colour, label=f"k = {kj:.3f}/σ")
+        z = float(theory.z_perp(kj, phi, alpha))
+        try:
+            beta = fits.fit_noise_strength(tau, power[:, j], z).value
+        except ValueError:
+            continue
+        ax.semilogy(grid, 1.0 + beta * fits.growth_from_noise(grid, z), color=colour,
+                    linestyle="--", linewidth=1.0)
+    ax.plot([], [], color="0.3", linestyle="--", label="1 + β g(τ; z⊥ theory), β fitted")
+    ax.axhline(1.0, color="0.5", linewidth=0.8)
+    ax.set_xlabel("τ (collisions per particle)")
+    ax.set_ylabel("mode power 1 + (|u_k⊥|² − Σv⊥²)/(N T̄)  (1 = noise)")
+    ax.set_title("early growth of the shear modes (one run)")
+    ax.legend(loc="upper left", fontsize=8)
     return fig
 
 

@@ -2,8 +2,9 @@
 
 Left: kinetic energy per particle E(t) versus real time t (log-log) for every N (each seed a
 thin line), with each run's fitted tail B N³/(t − t_e)² over its fit window (RUN/analysis.json;
-the seeds' t_e differ too much for a seed-mean curve to follow any one run). Right:
-B·N³ versus N with the theory slope 3 and the fitted power law.
+the seeds' t_e differ too much for a seed-mean curve to follow any one run). Middle:
+B·N³ versus N with the theory slope 3 and the fitted power law. Right: the shear-mode growth
+rates z⊥(k) of every N (fitted to the seed mean) against γ0 − D⊥k².
 
     python -m analysis.figures.sweep_figures --summary results/summary.json --runs RUN ... \
         --out results/figures/fig6_sweep
@@ -118,10 +119,41 @@ def plot_size_scaling(ax, summary: dict) -> None:
     ax.legend(loc="upper left")
 
 
+def plot_growth_rates(ax, summary: dict) -> None:
+    """z⊥(k) fitted to the seed-mean power of the early shear modes, every N, against
+    γ0 − D⊥k² (Enskog D⊥)."""
+    from analysis import theory
+
+    runs = [s for s in summary["runs"] if s.get("growth", {}).get("z")]
+    Ns = sorted({int(s["N"]) for s in summary["runs"]})
+    colours = {N: plt.cm.viridis(i / max(len(Ns) - 1, 1)) for i, N in enumerate(Ns)}
+    k_max = 0.0
+    for s in runs:
+        g = s["growth"]
+        k = np.asarray(g["k"], dtype=float)
+        k_max = max(k_max, float(k.max()))
+        ax.errorbar(k, g["z"], yerr=[_number(e) for e in g["z_sem"]], fmt="o", ms=4,
+                    color=colours[int(s["N"])], label=f"N = {s['N']} ({g['seeds']} seeds)")
+    if runs:
+        phi, alpha = runs[0]["phi"], runs[0]["alpha"]
+        grid = np.linspace(0.0, 1.1 * max(k_max, theory.k_perp_star(phi, alpha)), 200)
+        ax.plot(grid, theory.z_perp(grid, phi, alpha), color="k", ls="--", lw=1.0,
+                label=f"γ0 − D⊥k², D⊥ = {theory.D_perp(phi):.3f} (Enskog)")
+        ax.set_ylim(-0.1, 0.15)
+    else:
+        ax.text(0.5, 0.5, "no growth rates\n(too few seeds or early dumps)", ha="center",
+                va="center", transform=ax.transAxes)
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.set_xlabel(r"wave number $k$  [$1/\sigma$]")
+    ax.set_ylabel(r"shear-mode growth rate $z_\perp$  [per collision]")
+    ax.legend(loc="lower left", fontsize=8)
+
+
 def sweep_figure(summary: dict, run_dirs):
-    fig, (left, right) = plt.subplots(1, 2, figsize=(11.0, 4.2))
+    fig, (left, middle, right) = plt.subplots(1, 3, figsize=(16.0, 4.2))
     plot_energy_tails(left, summary, run_dirs)
-    plot_size_scaling(right, summary)
+    plot_size_scaling(middle, summary)
+    plot_growth_rates(right, summary)
     fig.tight_layout()
     return fig
 
