@@ -649,18 +649,25 @@ def fit_growth_rates(tau, mode_power, k, mode_power_sem=None, tau_min=None,
              for j in range(k.size)]
     z = np.array([r.value for r in rates])
     z_sem = np.array([r.sem for r in rates])
+    gamma0, D_perp = fit_dispersion_line(k, z, z_sem)
+    return GrowthRateFit(k=k, z=z, z_sem=z_sem, gamma0=gamma0, D_perp=D_perp,
+                         window=(float(tau[window].min()), float(tau[window].max())),
+                         n_points=int(window.sum()))
+
+
+def fit_dispersion_line(k, z, z_sem) -> tuple[Estimate, Estimate]:
+    """(γ0, D⊥) of z = γ0 − D⊥k² through growth rates z ± z_sem (weighted; two points: the line
+    through them, errors from the two rates)."""
+    k, z, z_sem = (np.asarray(a, dtype=float) for a in (k, z, z_sem))
     design = np.column_stack([np.ones_like(k), -(k**2)])
     if np.all(z_sem > 0) and k.size > 2:
         weight = 1.0 / z_sem**2
         cov = np.linalg.inv(design.T @ (design * weight[:, None]))
         coefficients = cov @ design.T @ (weight * z)
-    else:  # two points: the line goes through them; errors from the two rates
+    else:
         coefficients = np.linalg.solve(design[:2], z[:2]) if k.size == 2 else \
             np.linalg.lstsq(design, z, rcond=None)[0]
         pinv = np.linalg.pinv(design)
         cov = pinv @ np.diag(z_sem**2) @ pinv.T
-    return GrowthRateFit(k=k, z=z, z_sem=z_sem,
-                         gamma0=Estimate(float(coefficients[0]), float(np.sqrt(cov[0, 0]))),
-                         D_perp=Estimate(float(coefficients[1]), float(np.sqrt(cov[1, 1]))),
-                         window=(float(tau[window].min()), float(tau[window].max())),
-                         n_points=int(window.sum()))
+    return (Estimate(float(coefficients[0]), float(np.sqrt(cov[0, 0]))),
+            Estimate(float(coefficients[1]), float(np.sqrt(cov[1, 1]))))

@@ -232,6 +232,27 @@ def shear_mode_growth(group) -> dict | None:
             "seeds": len(tables)}
 
 
+def pooled_growth(sizes) -> dict | None:
+    """z = γ0 − D⊥k² through the growth rates of every N (the theory's z⊥ depends on k only),
+    from the points with a finite, positive error; None with fewer than 3."""
+    from analysis import fits, theory
+
+    k, z, z_sem = [], [], []
+    for size in sizes:
+        growth = size.get("growth") or {}
+        for kj, zj, ej in zip(growth.get("k", []), growth.get("z", []), growth.get("z_sem", [])):
+            if ej is not None and math.isfinite(ej) and ej > 0 and math.isfinite(zj):
+                k.append(kj), z.append(zj), z_sem.append(ej)
+    if len(k) < 3:
+        return None
+    gamma0, D_perp = fits.fit_dispersion_line(k, z, z_sem)
+    phi, alpha = sizes[0]["phi"], sizes[0]["alpha"]
+    return {"gamma0": {"mean": gamma0.value, "sem": gamma0.sem},
+            "gamma0_theory": float(theory.gamma0(alpha)),
+            "D_perp": {"mean": D_perp.value, "sem": D_perp.sem},
+            "D_perp_theory": float(theory.D_perp(phi)), "points": len(k)}
+
+
 def _weighted_mean(values, sems) -> tuple[float, float]:
     """Inverse-variance mean of the finite entries with positive sems (nan if none)."""
     values = np.asarray(values, dtype=float)
@@ -267,6 +288,7 @@ class SizeSweep:
         self._B = (float("nan"), float("nan"))
         self._B_theory = None
         self._skipped = {}
+        self._growth = None
 
     def compute(self, runs):
         runs = [r if isinstance(r, RunResult) else load_run(r) for r in runs]
@@ -308,6 +330,7 @@ class SizeSweep:
         except ValueError as error:  # too few usable sizes: report why, keep the rest
             self._fit, self._fit_note = None, str(error)
         self._B = _weighted_mean(B, B_sem)
+        self._growth = pooled_growth(sizes)
         self._skipped = {str(r.path): r.skipped for r in runs if r.skipped}
         return self
 
@@ -336,6 +359,8 @@ class SizeSweep:
             "dof": fit.dof if fit else 0,
             "N_fit": list(fit.N) if fit else [],
         }
+        if self._growth is not None:
+            sweep["growth"] = self._growth
         if self._fit_note:
             sweep["note"] = self._fit_note
         if self._skipped:  # why some quantities are null: run folder -> {group: reason}

@@ -261,8 +261,12 @@ def test_growth_rates_are_fitted_to_the_seed_mean_power(tmp_path):
                                   "power": power}
         path.write_text(json.dumps(analysis))
         runs.append(folder)
-    growth = sw.SizeSweep().compute(runs).summary["runs"][0]["growth"]
+    summary = sw.SizeSweep().compute(runs).summary
+    growth = summary["runs"][0]["growth"]
     assert growth["seeds"] == 8
+    pooled = summary["sweep"]["growth"]          # one N here: the same line, from its 3 points
+    assert pooled["points"] == 3
+    assert pooled["gamma0"]["mean"] == pytest.approx(growth["gamma0"]["mean"], rel=1e-9)
     for z, z_sem, planted in zip(growth["z"], growth["z_sem"], z_planted):
         assert abs(z - planted) < 3 * z_sem, (z, z_sem, planted)
     assert abs(growth["gamma0"]["mean"] - 0.0694) < 3 * growth["gamma0"]["sem"]
