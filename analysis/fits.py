@@ -29,6 +29,10 @@ import numpy as np
 
 DEFAULT_N_BLOCKS = 8  # block means per time-series fit; >= 3 needed for a line plus a scatter
 MIN_PARTICLES = 10  # a shear fit needs many more particles than its 3 parameters
+# Strips for the spatial mean of T: at most 16 (the half-period density and temperature
+# modulation is resolved by 8 per half period), at least 10 particles each
+SPATIAL_STRIPS_MAX = 16
+PARTICLES_PER_STRIP_MIN = 10
 
 
 @dataclass(frozen=True)
@@ -442,12 +446,30 @@ def _amplitude_phase(a: float, b: float, cov: np.ndarray):
             Estimate(theta, float(np.sqrt(grad_theta @ cov @ grad_theta))))
 
 
+def _spatial_mean_temperature(s, thermal_sq, L, mass) -> Estimate:
+    """T̄ = spatial mean of T(r) (SCIENCE.md §3): the mean of the strips' temperatures, strips of
+    equal width along the gradient coordinate s (the shear state varies along s only). A mean
+    over particles would weight the dense, cold strips more: 5% low at N = 400, τ = 600."""
+    n_strips = max(1, min(SPATIAL_STRIPS_MAX, s.size // PARTICLES_PER_STRIP_MIN))
+    strip = np.minimum((np.mod(s, L) / L * n_strips).astype(int), n_strips - 1)
+    counts = np.bincount(strip, minlength=n_strips)
+    full = counts >= 2
+    sums = np.bincount(strip, weights=thermal_sq, minlength=n_strips)
+    squares = np.bincount(strip, weights=thermal_sq**2, minlength=n_strips)
+    mean = sums[full] / counts[full]
+    var = (squares[full] / counts[full] - mean**2) * counts[full] / (counts[full] - 1)
+    value = float(mass * mean.mean())
+    sem = float(mass * np.sqrt(np.sum(var / counts[full])) / full.sum())
+    return Estimate(value, sem)
+
+
 def fit_shear_state(positions, velocities, L, T_bar=None, mass=1.0) -> ShearStateFit:
     """Which shear state, its amplitude A and phase θ, and A/v̄0, from every particle.
 
     For each candidate state, v_flow = c + a cos(k0 s) + b sin(k0 s) is fitted by least squares
     over all particles (s the gradient coordinate); the state with the larger A/sem is chosen.
-    T̄ (flow removed) is taken from the residual thermal velocities unless given.
+    T̄ (flow removed) is the spatial mean of the residual thermal velocities' temperature
+    (_spatial_mean_temperature) unless given.
     """
     positions = np.asarray(positions, dtype=float)
     velocities = np.asarray(velocities, dtype=float)
@@ -469,16 +491,14 @@ def fit_shear_state(positions, velocities, L, T_bar=None, mass=1.0) -> ShearStat
         A, theta = _amplitude_phase(coefficients[1], coefficients[2], cov[1:, 1:])
         # thermal velocity: the fitted component's residual and the other, flow-free component
         other = velocities[:, 1 - flow_axis] - velocities[:, 1 - flow_axis].mean()
-        thermal_sq = np.concatenate([residual, other]) ** 2
-        candidates.append((A, theta, thermal_sq))
+        thermal_sq = 0.5 * (residual**2 + other**2)      # per particle, per component
+        candidates.append((A, theta, thermal_sq, s))
     chosen = 0 if candidates[0][0].value / candidates[0][0].sem >= \
         candidates[1][0].value / candidates[1][0].sem else 1
-    A, theta, thermal_sq = candidates[chosen]
+    A, theta, thermal_sq, s = candidates[chosen]
 
     if T_bar is None:
-        # m<v²> per component; the sem of a mean of squares of Gaussian noise
-        T_est = Estimate(float(mass * thermal_sq.mean()),
-                         float(mass * thermal_sq.std(ddof=1) / np.sqrt(thermal_sq.size)))
+        T_est = _spatial_mean_temperature(s, thermal_sq, L, mass)
     else:
         if not T_bar > 0:
             raise ValueError(f"T_bar must be > 0, got {T_bar}")

@@ -135,10 +135,11 @@ def write_theory_run(path, seed=3):
             A = theory.shear_amplitude(N, PHI, ALPHA) * v0
             flow = A * np.cos(k0 * positions[:, 1] + THETA)
             velocities[:, 0] += flow
-            # planted truth of this dump: the particles' mean thermal T and flow energy
-            truth.append({"tau": tau_k, "T": float(local_T.mean()),
-                          "A_over_v0": float(A / np.sqrt(2 * local_T.mean())),
-                          "E_over_T": float(1 + 0.5 * np.mean(flow**2) / local_T.mean())})
+            # planted truth of this dump: T̄ is the spatial mean of T(r), which is T (cos(arg)
+            # averages to 0 over the box; the particle mean is T(1 − 2.33 ε²/2), 2.6% lower)
+            energy = 0.5 * np.mean(flow**2) + local_T.mean()     # flow + (d/2) T per particle
+            truth.append({"tau": tau_k, "T": T, "A_over_v0": float(A / np.sqrt(2 * T)),
+                          "E_over_T": float(energy / T)})
         velocities -= velocities.mean(axis=0)
         name = f"tau_{tau_k:08.2f}.dump"
         _write_dump(path / "dumps" / name, step, L, positions, velocities)

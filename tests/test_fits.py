@@ -379,3 +379,23 @@ def test_estimate_deviation():
     assert fits.Estimate(3.0, 0.5).deviation(2.0) == pytest.approx(2.0)
     assert np.isnan(fits.Estimate(3.0, 0.0).deviation(2.0))
 
+
+
+def test_shear_state_T_bar_is_the_spatial_mean_of_T():
+    # dense strips cold (δn = +ε cos 2(k0y), δT = −2.33 ε cos 2(k0y), ε = 0.3): the spatial
+    # mean of T(r) is T = 1 exactly; the mean over particles is 1 − 2.33 ε²/2 = 0.895
+    rng = np.random.default_rng(8)
+    n, L, eps, ratio, A = 40000, 100.0, 0.3, 2.33, 2.0
+    k0 = 2 * np.pi / L
+    y = rng.uniform(0.0, L, 4 * n)
+    y = y[rng.uniform(0.0, 1.0 + eps, y.size) < 1.0 + eps * np.cos(2 * k0 * y)][:n]
+    positions = np.column_stack([rng.uniform(0.0, L, y.size), y])
+    local_T = 1.0 - ratio * eps * np.cos(2 * k0 * y)
+    velocities = rng.normal(size=positions.shape) * np.sqrt(local_T)[:, None]
+    velocities[:, 0] += A * np.cos(k0 * y + 0.4)
+    fit = fits.fit_shear_state(positions, velocities, L)
+    # inside each of the 16 strips the particles still weight T by density: a residual
+    # (1 − sinc²(π/8))·0.105 = 0.005 of the particle mean's bias
+    assert abs(fit.T_bar.value - 1.0) < 3 * fit.T_bar.sem + 0.006
+    assert local_T.mean() < 0.91                                     # what a particle mean reads
+    assert fit.T_bar.sem < 0.01
