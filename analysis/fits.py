@@ -630,6 +630,11 @@ def fit_noise_driven_growth(tau, power, power_sem=None, z_bound=0.3) -> tuple[Es
     mean over seeds with its sem; fitted in log space (its noise is multiplicative).
     """
     (z, log_beta), cov = _log_power_fit(tau, power, power_sem, z_bound=z_bound)
+    if abs(z) >= z_bound * (1.0 - 1e-6):
+        # at the bound: the data do not follow the model (e.g. a mode power below 1 throughout,
+        # which 1 + β g cannot reach): no measurement, not one with a bound's error bar
+        nan = float("nan")
+        return Estimate(nan, nan), Estimate(nan, nan)
     beta = math.exp(log_beta)
     return (Estimate(float(z), float(np.sqrt(cov[0, 0]))),
             Estimate(beta, float(beta * np.sqrt(cov[1, 1]))))
@@ -677,8 +682,14 @@ def fit_growth_rates(tau, mode_power, k, mode_power_sem=None, tau_min=None,
 
 def fit_dispersion_line(k, z, z_sem) -> tuple[Estimate, Estimate]:
     """(γ0, D⊥) of z = γ0 − D⊥k² through growth rates z ± z_sem (weighted; two points: the line
-    through them, errors from the two rates)."""
+    through them, errors from the two rates). Points without a finite rate and error are left
+    out; with fewer than two left, both are NaN."""
     k, z, z_sem = (np.asarray(a, dtype=float) for a in (k, z, z_sem))
+    keep = np.isfinite(k) & np.isfinite(z) & np.isfinite(z_sem)
+    k, z, z_sem = k[keep], z[keep], z_sem[keep]
+    if np.unique(k).size < 2:
+        nan = float("nan")
+        return Estimate(nan, nan), Estimate(nan, nan)
     design = np.column_stack([np.ones_like(k), -(k**2)])
     if np.all(z_sem > 0) and k.size > 2:
         weight = 1.0 / z_sem**2

@@ -50,8 +50,9 @@ SWEEP_SETTINGS = ("phi", "alpha", "tau_end", "kappa", "steps_per_contact")
 STALL_EXCLUDED = ("B", "t_e")      # quantities of the tail, meaningless once collisions stop
 # The tail E ≃ B N³/(t − t_e)² needs E ∝ T̄ (the stationary shear state, SCIENCE.md §4). A run
 # whose E/T̄ changes by more than this factor over the late window is not in that state and does
-# not enter B, t_e or the N³ fit. Measured in two runs of the paper sweep (τ 200–1000): N >= 200
-# change by 0.78x to 1.3x, N = 100 and 150 (k0 near k*⊥, the flow outgrows T̄) by 3.4x to 30000x.
+# not enter B, t_e or the N³ fit. Measured in the paper sweep (τ 200–1000): N >= 200 change by
+# 0.87x to 1.26x (0.78x to 1.3x in an earlier run), N = 100 and 150 (k0 near k*⊥, the flow
+# outgrows T̄) by 3.4x to 390x (up to 3e4 in the earlier run).
 STATIONARY_CHANGE_MAX = 2.0
 DIMENSION = 2
 TAIL_SIZE_EXPONENT = 6.0 / DIMENSION  # E tail amplitude ∝ N^{6/d} (x = D⊥k0² ∝ N^{-2/d})

@@ -114,15 +114,18 @@ class ConvergenceCheck:
 
     def _check_window(self) -> None:
         """The window must hold >= 3 of the records the runs will write (window_mask's need),
-        known from the record spacing before any run."""
+        known from the record spacing before any run. A record is written within half a
+        spacing of its planned τ, either side, and close early ones can share a chunk: only
+        planned records half a chunk inside the window are counted."""
         lo, hi = self.window
         end = self.base.tau_end
         if not (0.0 <= lo < hi and (end is None or hi <= end)):
             raise ValueError(f"window must be (tau_min, tau_max) with 0 <= tau_min < tau_max "
                              f"<= tau_end = {end}, got {tuple(self.window)}")
-        records, index = int(lo == 0.0), 1           # record 0 is τ = 0
-        while (tau := self.base.record_tau(index)) <= hi:
-            records += tau >= lo
+        margin = 0.5 * self.base.chunk_tau
+        records, index = 0, 1
+        while (tau := self.base.record_tau(index)) <= hi - margin:
+            records += tau >= lo + margin
             index += 1
         if records < 3:
             raise ValueError(f"window {tuple(self.window)} holds {records} records of the runs "

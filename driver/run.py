@@ -40,8 +40,10 @@ TIMESERIES_COLUMNS = ("step", "t_sim", "t", "tau", "omega", "E", "lambda", "kapp
                       "collisions", "dissipated")
 FRAME_COLUMNS = ("file", "step", "tau", "t", "lambda", "E")
 KAPPA_MEAN_FROM_TAU = 1.0     # the realised-κ summary skips the start (few collisions, noisy)
-# The realised κ is off the set one where Enskog's collision rate is (dense gas: 1.4x at
-# φ = 0.75); beyond this relative distance the run's accuracy is not the one asked for.
+# The rescaling holds the measured collision rate, but its estimate starts from Enskog's, which
+# is off in a dense gas: the realised κ is 1.6x the set one over τ 1–3 at φ = 0.75 and settles
+# within ~10 τ (1.0 over τ 10–20). A run whose mean is this far off did not get the accuracy
+# asked for (in practice: a short run of a dense gas).
 KAPPA_REALISED_WARN = 0.2
 # A gas whose collisions per unit sqrt(E)·time (smoothed over ~2 collisions per particle) fell
 # below 1/100 of the Maxwell gas's has stopped colliding: its energy sits in a flow of lanes
@@ -167,12 +169,14 @@ class CoolingRun:
         return previous
 
     def _discard_run(self) -> None:
-        """Forget a run: run.json first, so that a half-discarded folder never looks like a run;
-        the tables and dumps are truncated by the fresh start."""
-        if self.is_root:
+        """Forget a run: its checkpoint first (a checkpoint without run.json would be resumed
+        unchecked), then run.json; the tables and dumps are truncated by the fresh start. On
+        rank 0, its error raised on every rank."""
+        def discard():
+            if (self.out / "checkpoint").exists():
+                shutil.rmtree(self.out / "checkpoint")
             (self.out / "run.json").unlink(missing_ok=True)
-            shutil.rmtree(self.out / "checkpoint", ignore_errors=True)
-        self.comm.Barrier()
+        on_rank0(self.comm, discard)
 
     def _prepare_folder(self, resume: bool) -> None:
         if self.is_root:
@@ -273,9 +277,10 @@ class CoolingRun:
                   f"wall {wall:.1f} s")
         if abs(kappa_mean / s.kappa - 1.0) > KAPPA_REALISED_WARN:
             self._say(f"warning: the realised kappa {kappa_mean:.4g} is {kappa_mean / s.kappa:.2f}x "
-                      f"the set kappa = {s.kappa} (Enskog's collision rate, which sets the "
-                      f"contact time, is off at phi = {s.phi}): for the accuracy of kappa = "
-                      f"{s.kappa}, run with kappa = {s.kappa ** 2 / kappa_mean:.3g}")
+                      f"the set kappa = {s.kappa}: the rescaling starts from Enskog's collision "
+                      f"rate, which is off at phi = {s.phi}, and corrects it over ~10 collisions "
+                      f"per particle; the early part of this run is softer (or stiffer) than "
+                      f"asked for")
 
     def _finished(self) -> bool:
         s = self.settings

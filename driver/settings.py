@@ -24,9 +24,9 @@ MIN_STEPS_PER_CONTACT = 5      # the fewest the trade benchmark measured (the fa
 # and the cooling rate per collision rises by ~0.6 kappa; at kappa = 0.3 the gas collides 20%
 # less often than Enskog. Above 0.1 a soft-disk run is not a hard-disk run at any useful accuracy.
 MAX_KAPPA = 0.1
-# The contact time is set from Enskog's collision rate, which fails near close packing: the
-# realised kappa is 1.4x the set value at phi = 0.75 and 8x at 0.78 (N = 400). The lattice start
-# could pack up to pi/4; a run stops at the schema's 0.75.
+# The lattice start could pack up to pi/4; a run stops at the schema's 0.75. Near close packing
+# Enskog's collision rate, from which the rescaling starts, is far off: the realised kappa is
+# 1.6x the set value over τ 1–3 at phi = 0.75 and 7.7x at 0.78 (N = 400), settling only later.
 MAX_PHI = 0.75
 # A head-on collision at relative speed v compresses by at most v t_c / pi; 8 thermal speeds is
 # the fastest pair a long run meets. The pair style stops at 0.5 diameters: keep a factor 2.
@@ -129,9 +129,10 @@ def _is_real(x) -> bool:
 def _validate(s: RunSettings) -> None:
     check_packing(s.N, s.phi)
     if s.phi > MAX_PHI:
-        raise ValueError(f"phi must be in (0, {MAX_PHI}] for a run (Enskog's collision rate, "
-                         f"which sets the contact time, fails near close packing: the realised "
-                         f"kappa is 8x the set value at phi = 0.78), got {s.phi!r}")
+        raise ValueError(f"phi must be in (0, {MAX_PHI}] for a run (near close packing "
+                         f"Enskog's collision rate, from which the rescaling starts, is far off: "
+                         f"the realised kappa is 7.7x the set value early on at phi = 0.78), "
+                         f"got {s.phi!r}")
     if not (_is_real(s.alpha) and 0.0 < s.alpha <= 1.0):
         raise ValueError(f"alpha must be in (0, 1] (coefficient of normal restitution), "
                          f"got {s.alpha!r}")

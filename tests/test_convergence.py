@@ -91,7 +91,9 @@ def test_classify_against_tolerance(d, err, expected):
 @pytest.mark.parametrize("window, tau_end, message", [
     ((1.0, 2.0), 0.5, "tau_max <= tau_end"),      # beyond the runs' end
     ((2.0, 1.0), 6.0, "tau_min < tau_max"),
-    ((2.0, 2.3), 3.0, "holds 2 records"),          # records 0.25 apart: 2.0 and 2.25
+    # records 0.25 apart, each within half a spacing of its plan: of 2.0, 2.25, 2.5 only 2.25
+    # is surely inside (2.0, 2.5) (four N = 400 runs gave 2, 1, 3, 2 rows there)
+    ((2.0, 2.5), 3.0, "holds 1 records"),
 ])
 def test_window_the_runs_cannot_fill_is_refused_before_any_run(tmp_path, window, tau_end, message):
     with pytest.raises(ValueError, match=message):

@@ -399,3 +399,14 @@ def test_shear_state_T_bar_is_the_spatial_mean_of_T():
     assert abs(fit.T_bar.value - 1.0) < 3 * fit.T_bar.sem + 0.006
     assert local_T.mean() < 0.91                                     # what a particle mean reads
     assert fit.T_bar.sem < 0.01
+
+
+def test_growth_fit_at_its_bound_is_no_measurement():
+    # seed-mean powers below 1 throughout (seen at N = 550, k = 0.38): 1 + β g cannot follow
+    # them, the fit runs to the z bound; that is reported as NaN, and the line skips the point
+    tau = np.array([1.0, 2.0, 5.0, 10.0, 20.0])
+    rate, _ = fits.fit_noise_driven_growth(tau, np.array([0.85, 0.6, 0.7, 0.52, 0.8]))
+    assert np.isnan(rate.value) and np.isnan(rate.sem)
+    gamma0, D = fits.fit_dispersion_line([0.2, 0.3, 0.4], [0.055, rate.value, 0.015],
+                                         [0.01, rate.sem, 0.01])
+    npt.assert_allclose(0.055 - 0.015, D.value * (0.4**2 - 0.2**2), rtol=1e-12)

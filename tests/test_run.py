@@ -258,8 +258,8 @@ def test_a_plugin_that_fails_to_load_is_reported_as_such(tmp_path):
 
 
 def test_dense_gas_warns_that_the_realised_kappa_is_off(tmp_path):
-    # Enskog's rate underestimates the collision rate at φ = 0.75 (measured 1.39x at N = 400):
-    # the run says so and which κ gives the accuracy asked for; at φ = 0.4 it is within 2%
+    # the rescaling starts from Enskog's rate, which underestimates the collision rate at
+    # φ = 0.75: a short run (τ ≤ 3) realises 1.4x the set κ and says so; at φ = 0.4 within 2%
     import io
     from driver.run import KAPPA_REALISED_WARN
     said = {}
