@@ -200,8 +200,12 @@ def test_sweep_figure_writes_png_and_pdf(tmp_path):
     for folder in folders:
         N = json.loads((folder / "run.json").read_text())["N"]
         write_timeseries(folder, N, B_PLANTED, -50.0)
-    summary_path = sw.write_summary(sw.SizeSweep().compute(folders).summary,
-                                    tmp_path / "summary.json")
+    summary = sw.SizeSweep().compute(folders).summary
+    # a growth entry with a rate that could not be measured (null in the JSON) is drawn without it
+    summary["runs"][0]["growth"] = {"k": [0.2, 0.3], "z": [0.05, float("nan")],
+                                    "z_sem": [0.01, float("nan")], "seeds": 2}
+    summary_path = sw.write_summary(summary, tmp_path / "summary.json")
+    assert json.loads(summary_path.read_text())["runs"][0]["growth"]["z"][1] is None
     stem = tmp_path / "fig" / "fig6_sweep"
     sweep_figures.main(["--summary", str(summary_path), "--runs", *map(str, folders),
                         "--out", str(stem)])

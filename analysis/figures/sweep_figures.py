@@ -132,7 +132,9 @@ def plot_growth_rates(ax, summary: dict) -> None:
         g = s["growth"]
         k = np.asarray(g["k"], dtype=float)
         k_max = max(k_max, float(k.max()))
-        ax.errorbar(k, g["z"], yerr=[_number(e) for e in g["z_sem"]], fmt="o", ms=4,
+        # a rate that could not be measured is null in the JSON: NaN, not drawn
+        ax.errorbar(k, [_number(z) for z in g["z"]], yerr=[_number(e) for e in g["z_sem"]],
+                    fmt="o", ms=4,
                     color=colours[int(s["N"])], label=f"N = {s['N']} ({g['seeds']} seeds)")
     if runs:
         phi, alpha = runs[0]["phi"], runs[0]["alpha"]
