@@ -99,6 +99,12 @@ def shear_mode_numbers(phi, alpha, n_max=3):
     return groups, theory.k_perp_star(phi, alpha)
 
 
+def early_frames(frames, growth_tau_max):
+    """The dumps of the early growth window. A dump's realised τ overshoots its target by a
+    fraction of a chunk (< 1%): select by the target, so that every seed has the same dumps."""
+    return [f for f in frames if f.tau <= growth_tau_max * 1.01]
+
+
 def transverse_mode_history(frames, phi, alpha):
     """k (unstable ones only) and the power of each transverse mode in each frame.
 
@@ -311,9 +317,7 @@ def _growth(frames, phi, alpha, growth_tau_max):
     """The power history of the unstable shear modes at the early dumps. One run holds one
     realisation of each mode (two independent vectors per |k|), too few to fit z⊥(k) alone: the
     sweep fits it to the mean over seeds (analysis/sweep.py)."""
-    # a dump's realised τ overshoots its target by a fraction of a chunk (< 1%): select by
-    # the target, so that every seed has the same dumps
-    early = [f for f in frames if f.tau <= growth_tau_max * 1.01]
+    early = early_frames(frames, growth_tau_max)
     if len(early) < 3:
         raise ValueError(f"{len(early)} dumps with τ <= {growth_tau_max}; at least 3 are "
                          f"needed")

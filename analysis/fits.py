@@ -604,8 +604,7 @@ def _log_power_fit(tau, power, power_sem, z_fixed=None, z_bound=1.0):
         return fit.x[0], fit.cost
 
     if z_fixed is not None:
-        start = [best_log_beta(z_fixed)[0]]
-        lower, upper = [-30.0], [30.0]
+        start, lower, upper = [-2.0], [-30.0], [30.0]
     else:
         # the problem is not convex in z: the global minimum on a grid, then refined
         grid = np.linspace(-z_bound, z_bound, 201)

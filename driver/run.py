@@ -107,7 +107,7 @@ class CoolingRun:
         if state is None:
             try:
                 self.scene = CoolingGasScene(self.settings, self.out / "log.lammps", self.comm,
-                                             plugin=self.plugin)
+                                             plugin=self._plugin_file)
                 # the pair style checks its coefficients and the time step at this set-up
                 self.scene.setup()
             except Exception as error:
@@ -122,7 +122,7 @@ class CoolingRun:
         else:
             self.scene = CoolingGasScene(self.settings, self.out / "log.lammps", self.comm,
                                          restart=self.checkpoint.restart_file(state),
-                                         plugin=self.plugin)
+                                         plugin=self._plugin_file)
             self._resume(state)
             self._read_contact()
             self._say(f"{self.out}: resumed at chunk {self.chunk}, tau = {self.tau:.4g}")
@@ -141,7 +141,7 @@ class CoolingRun:
     def _check_existing(self) -> dict | None:
         from driver.plugin import PluginError, plugin_fingerprint, plugin_path
         try:
-            plugin = plugin_path(self.plugin)
+            plugin = self._plugin_file = plugin_path(self.plugin)   # the file the scene loads
         except PluginError as error:
             raise RunRefused(str(error)) from None
         self._fingerprint = on_rank0(self.comm, lambda: plugin_fingerprint(plugin))

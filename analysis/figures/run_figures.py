@@ -191,7 +191,7 @@ def plot_shear_growth(frames, phi, alpha, growth_tau_max=analyse.GROWTH_TAU_MAX,
     by the sweep to the mean over seeds. None when there are < 3 early dumps or no unstable k."""
     from analysis import theory
 
-    early = [f for f in frames if f.tau <= growth_tau_max * 1.01]
+    early = analyse.early_frames(frames, growth_tau_max)
     if len(early) < 3:
         return None
     k, power = analyse.transverse_mode_history(early, phi, alpha)

@@ -54,11 +54,16 @@ def _number(x) -> float:
     return float("nan") if x is None else float(x)
 
 
+def _colours_by_N(summary: dict) -> dict:
+    """One viridis colour per N of the sweep, the same in every panel."""
+    Ns = sorted({int(s["N"]) for s in summary["runs"]})
+    return {N: plt.cm.viridis(i / max(len(Ns) - 1, 1)) for i, N in enumerate(Ns)}
+
+
 def plot_energy_tails(ax, summary: dict, run_dirs) -> None:
     """E(t) of every run, coloured by N, with each run's fitted tail over its fit window (runs
     whose tail the sweep did not use: no fit drawn)."""
-    Ns = sorted({int(s["N"]) for s in summary["runs"]})
-    colours = {N: plt.cm.viridis(i / max(len(Ns) - 1, 1)) for i, N in enumerate(Ns)}
+    colours = _colours_by_N(summary)
     # runs the sweep kept out of the tail (stalled, or not the stationary shear state): their
     # E(t) is drawn, their tail fit is not
     no_tail = {Path(path).resolve() for path, why in
@@ -125,8 +130,7 @@ def plot_growth_rates(ax, summary: dict) -> None:
     from analysis import theory
 
     runs = [s for s in summary["runs"] if s.get("growth", {}).get("z")]
-    Ns = sorted({int(s["N"]) for s in summary["runs"]})
-    colours = {N: plt.cm.viridis(i / max(len(Ns) - 1, 1)) for i, N in enumerate(Ns)}
+    colours = _colours_by_N(summary)
     k_max = 0.0
     for s in runs:
         g = s["growth"]
