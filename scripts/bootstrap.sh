@@ -62,6 +62,13 @@ else
   log "packages up to date"
 fi
 
+# The project's SLURM executor (workflow/executor: the slurm plugin with a bounded wait for a
+# job that vanished from the queue) is found by snakemake on the venv's path: one .pth line.
+PTH="$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/ihs_vortex_executor.pth"
+if [ "$(cat "$PTH" 2>/dev/null || true)" != "$ROOT/workflow/executor" ]; then
+  echo "$ROOT/workflow/executor" > "$PTH"
+fi
+
 # The plugin: CMake against the LAMMPS wheel's headers (cmake itself is incremental). It is
 # built into $BUILD/staging, checked (scripts/plugin_check.py: the restitution of its discrete
 # collision and a short gas trajectory, whose numbers make the physics fingerprint recorded in

@@ -4,6 +4,8 @@
 #   bash scripts/slurm_cluster.sh start    # install (once), write the config, start the daemons
 #   bash scripts/slurm_cluster.sh status   # exit 0 when the controller answers and the node is up
 #   bash scripts/slurm_cluster.sh stop     # stop the daemons, remove the config `start` wrote
+#   bash scripts/slurm_cluster.sh forget-jobs  # restart the controller without its job records
+#                                          # (slurmctld -c: a controller that lost its state)
 # Needs root and apt-get (Debian's slurmctld, slurmd, slurm-client and munge packages). The
 # daemons are started by hand, without systemd; controller and node listen on 127.0.0.1 only,
 # so no test traffic leaves the machine. No accounting (no slurmdbd): job status comes from
@@ -200,9 +202,24 @@ stop() {
   fi
 }
 
+# What a controller restart that lost its saved state does to the jobs: they vanish from
+# squeue without an end state (the SLURM test of a job that vanishes, tests/test_slurm.py).
+forget_jobs() {
+  [ "$(id -u)" = 0 ] || die "must run as root to restart slurmctld"
+  stop_one slurmctld "$RUN/slurmctld.pid"
+  slurmctld -c
+  log "slurmctld restarted without its job records (-c)"
+  local waited=0
+  until status >/dev/null 2>&1; do
+    [ "$waited" -ge "$((WAIT_S * 10))" ] && { log "the node did not come back within $WAIT_S s"; exit 1; }
+    sleep 0.1; waited=$((waited + 1))
+  done
+}
+
 case "${1:-}" in
   start) start ;;
+  forget-jobs) forget_jobs ;;
   stop) stop ;;
   status) status ;;
-  *) echo "usage: $0 {start|stop|status}" >&2; exit 2 ;;
+  *) echo "usage: $0 {start|stop|status|forget-jobs}" >&2; exit 2 ;;
 esac

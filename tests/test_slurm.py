@@ -16,9 +16,14 @@ skip. Each test runs snakemake in a temporary folder, so nothing is written into
   names the job's SLURM log and prints the driver's reason.
 - a partition the cluster lacks: the workflow stops before any submission, naming the setting
   (workflow/rules/slurm.smk).
+- jobs that vanish from the queue (the controller restarted without its job records): the
+  profile's executor (workflow/executor, slurm-bounded) decides them within a bounded time, a
+  job whose outputs exist as finished, one without as failed with its job id; snakemake ends
+  instead of waiting for ever (plugin 2.8 alone waits without end).
 """
 import json
 import re
+import time
 import shutil
 import subprocess
 import sys
@@ -156,3 +161,53 @@ def test_a_partition_the_cluster_lacks_stops_before_any_submission(slurm_cluster
     after = subprocess.run(["squeue", "-h", "-o", "%i", "--states=all"], capture_output=True,
                            text=True, check=True).stdout.split()
     assert set(after) <= set(before), "a job was submitted"
+
+
+VANISHED_AFTER_S = 10   # the test's grace; the profile's is 300 s
+
+
+def test_jobs_that_vanish_from_the_queue_end_within_a_bounded_time(slurm_cluster, workdir):
+    # two jobs: one has written its output and sleeps on, one sleeps before writing it
+    (workdir / "Snakefile").write_text(
+        'rule all:\n    input: "early.txt", "late.txt"\n'
+        'rule early:\n    output: "early.txt"\n    shell: "touch {output} && sleep 300"\n'
+        'rule late:\n    output: "late.txt"\n    shell: "sleep 300 && touch {output}"\n')
+    profile = yaml.safe_load((ROOT / "profiles" / "slurm" / "config.yaml").read_text())
+    command = [SNAKEMAKE, "--snakefile", str(workdir / "Snakefile"), "--directory", str(workdir),
+               "--executor", profile["executor"], "--jobs", "2", "--retries", "0",
+               "--keep-going", "--latency-wait", "5",
+               "--slurm-bounded-status-command", "squeue",
+               "--slurm-bounded-init-seconds-before-status-checks", "2",
+               "--slurm-bounded-vanished-after", str(VANISHED_AFTER_S),
+               "--default-resources", "runtime=10", "mem_mb_per_cpu=100"]
+    process = subprocess.Popen(command, cwd=workdir, stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not ((workdir / "early.txt").exists() and _running_jobs() >= 2):
+            assert time.monotonic() < deadline and process.poll() is None, "jobs did not start"
+            time.sleep(0.5)
+        forget = subprocess.run(["bash", str(CLUSTER), "forget-jobs"], capture_output=True,
+                                text=True, timeout=120)
+        assert forget.returncode == 0, forget.stderr
+        restarted = time.monotonic()
+        # bound: the grace plus the plugin's longest poll interval (180 s) plus shutting down
+        out, _ = process.communicate(timeout=VANISHED_AFTER_S + 180 + 60)
+        waited = time.monotonic() - restarted
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode != 0, out[-3000:]
+    assert re.search(r"SLURM job \d+ vanished: squeue has not listed it for 10 s and its "
+                     r"outputs are missing", out), out[-3000:]
+    assert re.search(r"SLURM job \d+ left squeue unseen; its outputs are all there", out), \
+        out[-3000:]
+    assert "Error in rule late" in out and "Error in rule early" not in out, out[-3000:]
+    assert (workdir / "early.txt").exists() and not (workdir / "late.txt").exists()
+    print(f"vanished jobs decided {waited:.0f} s after the controller forgot them")
+
+
+def _running_jobs() -> int:
+    out = subprocess.run(["squeue", "-h", "-t", "RUNNING", "-o", "%i"], capture_output=True,
+                         text=True).stdout
+    return len(out.split())

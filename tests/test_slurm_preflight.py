@@ -55,4 +55,4 @@ def test_with_sacct_a_short_min_job_age_is_fine(checks):
     short = config_text(MinJobAge="60 sec", AccountingStorageType="accounting_storage/slurmdbd")
     assert checks["slurm_problems"]({(None, None)}, "debug*\n", short, "sacct") == []
     problems = checks["slurm_problems"]({(None, None)}, "debug*\n", short, "squeue")
-    assert len(problems) == 1 and "slurm-status-command: sacct" in problems[0]
+    assert len(problems) == 1 and "slurm-bounded-status-command: sacct" in problems[0]

@@ -3,7 +3,9 @@
 # Needs a shared filesystem with the project and its .venv on the compute nodes. Works on a
 # cluster without accounting (no slurmdbd) as it is; tested end to end on a single-node SLURM
 # 22.05 (scripts/slurm_cluster.sh, tests/test_slurm.py).
-executor: slurm
+# The executor is the slurm plugin plus a bounded wait for a job that vanished from the queue
+# (workflow/executor/; its settings are the plugin's, spelled slurm-bounded-*).
+executor: slurm-bounded
 jobs: 100                  # jobs queued at once
 latency-wait: 60           # shared filesystems lag
 rerun-incomplete: true     # a killed run is resubmitted; the driver resumes its checkpoint
@@ -16,11 +18,16 @@ retries: 1                 # one resubmission (e.g. hitting the wall time: it re
 # it every status query fails and snakemake waits forever for jobs that have long finished.
 # squeue sees a finished job for MinJobAge seconds (SLURM's default 300 s). The plugin falls
 # back to sacct by itself when MinJobAge is below 3x the first-check delay and sacct exists.
-slurm-status-command: squeue
+slurm-bounded-status-command: squeue
 # First status check 2 s after a submission, and again 2 s after any job finished (plugin
 # default 40 s: most runs here take seconds); while nothing finishes the checks back off by
 # 10 s up to 180 s. Measured (docs/cluster.md): 10 short runs took 40 s with 2 s, 73 s with 10 s.
-slurm-init-seconds-before-status-checks: 2
+slurm-bounded-init-seconds-before-status-checks: 2
+
+# A job missing from squeue for 300 s (neither pending, running nor finished: a controller
+# restart that lost its state) is decided from its outputs: all there, finished; else failed,
+# naming the job and its log. Without this snakemake would wait for it for ever.
+slurm-bounded-vanished-after: 300
 
 # Many short runs: each run's simulate, analyse (and figure) jobs form one group ('run'); 5 such
 # groups go into one SLURM job (--group-components): one submission, one snakemake start-up

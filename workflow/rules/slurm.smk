@@ -71,7 +71,7 @@ def slurm_problems(requests, partitions_text, config_text, status_command):
     if status_command == "squeue" and min_job_age is not None and min_job_age <= MAX_POLL_S:
         no_accounting = settings.get("AccountingStorageType", "") in ("", "accounting_storage/none")
         fix = ("ask the administrators for MinJobAge >= 300 (SLURM's default)" if no_accounting
-               else "set slurm-status-command: sacct in profiles/slurm/config.yaml")
+               else "set slurm-bounded-status-command: sacct in profiles/slurm/config.yaml")
         problems.append(
             f"finished jobs leave squeue after MinJobAge = {min_job_age} s, but status polls "
             f"can be {MAX_POLL_S} s apart: a job could finish unseen and snakemake wait for it "
@@ -81,7 +81,7 @@ def slurm_problems(requests, partitions_text, config_text, status_command):
 
 onstart:
     plugin = workflow.executor_plugin
-    if plugin is not None and plugin.name == "slurm":
+    if plugin is not None and plugin.name in ("slurm", "slurm-bounded"):
         requests = {(job.resources.get("slurm_partition"), job.resources.get("slurm_account"))
                     for job in workflow.dag.needrun_jobs() if not job.is_local}
         problems = slurm_problems(requests, slurm_text("sinfo", "-h", "-o", "%P"),
