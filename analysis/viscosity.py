@@ -1,0 +1,497 @@
+"""The viscosity the simulations have: the shear stress P_xy of the late shear state, per strip.
+
+For each late dump (τ >= TAU_FIT_MIN) the dumped state is rebuilt in a LAMMPS instance with the
+run's own pair style settings (run.json: alpha, contact_time, dt, diameter, calibrate, skin) and
+its velocities at the run's sim scale (v_real·λ of frames.csv, so the collision rate and the
+contact fraction κ are the run's; for hard disks a uniform velocity scale changes nothing but
+the clock). It is run on for a window of `window_tau` collisions per particle, the velocities
+rescaled every `sample_tau` to T̄ = T_ref as the driver does, and in strips normal to the
+gradient (as analysis/fields.py's profiles) the x–y component of the pressure tensor is measured:
+
+    P_fg(s) = [Σ_{i∈s} m (v_f,i − u(s_i))(v_g,i − ū_g) + W_fg(s)] / (h L)
+
+(f the flow axis, g the gradient axis, h = L/n_strips), the kinetic part from samples every
+`sample_tau`, the collisional virial W_fg(s) = Σ_{i∈s} ½Σ_j r_ij,f F_ij,g from LAMMPS'
+`compute stress/atom NULL virial` summed per strip by `compute chunk/atom bin/1d` + `fix
+ave/chunk` at every step (so no contact is missed). The flow u(s) is the least-squares fit of
+v_f to harmonics 0 … FLOW_HARMONICS of k0 at each sample; the strip's shear rate is the exact
+strip mean of its derivative, γ̇_s = [u(s + h/2) − u(s − h/2)]/h. Then η_eff(s) = −P_fg(s)/γ̇_s.
+
+Compared, strip by strip at the strip's n and T:
+* the Navier–Stokes η of Garzó & Dufty (analysis/transport.py, the `_hydro` model) and of
+  elastic Enskog (Gass; theory.py's zeroth order);
+* the non-Newtonian shear viscosity of uniform shear flow (USF): the Grad / BGK second-moment
+  solution of steady USF with a thermostat that fixes T, the scheme of Santos, Garzó & Dufty,
+  Phys. Rev. E 69, 061303 (2004) ("Inherent rheology of a granular fluid in uniform shear
+  flow"): with ã = γ̇η_NS/p, η(ã)/η_NS = (1 + X)^−2, X(1 + X)² = 2ã²/d
+  (hydrodynamics.bgk_viscosity_factor, derived there in d dimensions). Stated honestly: the
+  paper's text could not be read here (no access beyond abstracts); the cubic is re-derived from
+  the Grad/BGK moment equations, where the shear rate enters only through the thermostat that
+  balances viscous heating, and it is applied to the whole Enskog η (at φ = 0.4 collisional
+  transfer is most of η and thins less), so it bounds the shear thinning from above.
+
+The shear mode feels the viscosity weighted by γ̇²: projecting ∂y(η ∂y u) on cos(k0y + θ)
+gives the rate k0²·2⟨η sin²(k0y + θ)⟩/(m n̄). Hence the summary numbers
+    η_mode = Σ_s P_s(−γ̇_s) / Σ_s γ̇_s²,    ratio to a model: Σ_s P_s(−γ̇_s) / Σ_s η_model,s γ̇_s²
+and the effective D⊥ = η_mode/(m n̄ ω̄), ω̄ the collision rate per particle counted in the window
+(the τ clock of the decay rate), beside r/(2k0²) from the decay rate r of T̄(τ) (zeroth order:
+r = 2x = 2D⊥k0², docs/hydrodynamics.md). Errors: the scatter between dumps (one dump's window is
+one sample). Nothing is fitted to the answer.
+
+    python -m analysis.viscosity RUN [RUN ...]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from analysis import fits, theory, transport
+from analysis.analyse import PROFILE_BINS, TAU_FIT_MIN
+from analysis.hydrodynamics import bgk_viscosity_factor
+
+D = 2
+MASS = 1.0
+WINDOW_TAU = 10.0      # collisions per particle per dump: ~1e4 steps, ~0.3 s at N = 400
+SAMPLE_TAU = 0.1       # kinetic samples and velocity rescaling every Δτ
+FLOW_HARMONICS = 3     # u(s) fitted on k0 … 3k0 (the hydro profile's harmonics beyond are < 1%)
+STEEP_FRACTION = 0.5   # per-strip ratios are summarised over strips with |γ̇| > this × max
+REQUIRED_SETTINGS = ("alpha", "contact_time", "dt", "diameter", "L", "N")
+
+
+class NoShearState(ValueError):
+    """The run has nothing to measure (no late dump, or no LAMMPS settings in run.json)."""
+
+
+# --------------------------------------------------------------------------------------------
+# The kinetic part and the flow of one sample (pure numpy: tested without LAMMPS)
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class StripSample:
+    """One configuration binned in strips along the gradient axis."""
+
+    counts: np.ndarray        # particles per strip
+    kinetic_stress: np.ndarray  # Σ m (v_f − u)(v_g − ū_g) / (h L) per strip
+    temperature: np.ndarray   # m Σ|v − u|² / (d count) per strip (NaN if < 2 particles)
+    shear_rate: np.ndarray    # strip mean of du/ds
+    T_bar: float              # spatial mean of the strips' T (docs/physics.md §3)
+
+
+def flow_fit(s, v_flow, k0, harmonics=FLOW_HARMONICS):
+    """Coefficients c of u(s) = c0 + Σ_j c_{2j−1} cos(jk0s) + c_{2j} sin(jk0s) (least squares)."""
+    design = _flow_design(s, k0, harmonics)
+    return np.linalg.lstsq(design, v_flow, rcond=None)[0]
+
+
+def _flow_design(s, k0, harmonics):
+    s = np.asarray(s, dtype=float)
+    columns = [np.ones_like(s)]
+    for j in range(1, harmonics + 1):
+        columns += [np.cos(j * k0 * s), np.sin(j * k0 * s)]
+    return np.column_stack(columns)
+
+
+def strip_sample(positions, velocities, L, flow_axis, n_strips=PROFILE_BINS,
+                 harmonics=FLOW_HARMONICS, mass=MASS) -> StripSample:
+    """Counts, kinetic stress, temperature and shear rate per strip of one configuration."""
+    positions = np.asarray(positions, dtype=float)
+    velocities = np.asarray(velocities, dtype=float)
+    if flow_axis not in (0, 1):
+        raise ValueError(f"flow_axis must be 0 (flow along x) or 1, got {flow_axis!r}")
+    if int(n_strips) != n_strips or n_strips < 2:
+        raise ValueError(f"n_strips must be an integer >= 2, got {n_strips!r}")
+    g = 1 - flow_axis
+    k0 = 2 * np.pi / L
+    s = np.mod(positions[:, g], L)
+    coefficients = flow_fit(s, velocities[:, flow_axis], k0, harmonics)
+    u = _flow_design(s, k0, harmonics) @ coefficients
+    c_f = velocities[:, flow_axis] - u
+    c_g = velocities[:, g] - velocities[:, g].mean()
+    strip = np.minimum((s * (n_strips / L)).astype(int), n_strips - 1)
+    counts = np.bincount(strip, minlength=n_strips)
+    h = L / n_strips
+    kinetic = mass * np.bincount(strip, weights=c_f * c_g, minlength=n_strips) / (h * L)
+    # the fit took 2·harmonics + 1 degrees of freedom of v_f, the mean one of v_g
+    dof_factor = D * len(s) / (D * len(s) - (2 * harmonics + 2))
+    sq = np.bincount(strip, weights=c_f ** 2 + c_g ** 2, minlength=n_strips)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        T = np.where(counts >= 2, mass * sq * dof_factor / (D * counts), np.nan)
+    edges = np.arange(n_strips + 1) * h
+    u_edges = _flow_design(edges, k0, harmonics) @ coefficients
+    return StripSample(counts=counts, kinetic_stress=kinetic, temperature=T,
+                       shear_rate=np.diff(u_edges) / h, T_bar=float(np.nanmean(T)))
+
+
+# --------------------------------------------------------------------------------------------
+# LAMMPS: the dumped state rebuilt and run on for a window
+# --------------------------------------------------------------------------------------------
+def check_settings(settings):
+    missing = [k for k in REQUIRED_SETTINGS if settings.get(k) is None]
+    if missing:
+        raise NoShearState(f"run.json lacks {', '.join(missing)}: the state cannot be rebuilt "
+                           f"in LAMMPS (not a run made by python -m driver run)")
+
+
+def rebuild(positions, velocities, settings, lmp=None):
+    """A LAMMPS instance holding the given 2D state (sim velocities) with the run's pair style,
+    integrator and neighbour settings (lammps_inputs/in.cooling_gas), and the per-atom virial."""
+    from driver.lammps_instance import new_lammps
+
+    check_settings(settings)
+    lmp = new_lammps() if lmp is None else lmp
+    L = float(settings["L"])
+    N = len(positions)
+    for command in ("units lj", "dimension 2", "boundary p p p", "atom_style atomic",
+                    "atom_modify map array sort 0 0",
+                    f"region box block 0 {L!r} 0 {L!r} -0.5 0.5", "create_box 1 box",
+                    "mass 1 1.0"):
+        lmp.command(command)
+    x = np.zeros((N, 3))
+    x[:, :2] = np.mod(positions, L)
+    v = np.zeros((N, 3))
+    v[:, :2] = velocities
+    lmp.create_atoms(N, list(range(1, N + 1)), [1] * N, x.ravel().tolist(), v.ravel().tolist())
+    calibrate = "yes" if settings.get("calibrate", True) else "no"
+    for command in ("comm_modify vel yes", f"pair_style ihs/disk calibrate {calibrate}",
+                    f"pair_coeff * * restitution {float(settings['alpha'])!r} contact_time "
+                    f"{float(settings['contact_time'])!r} diameter {float(settings['diameter'])!r}",
+                    f"neighbor {float(settings.get('skin', 0.25))!r} bin",
+                    "neigh_modify delay 0 every 1 check yes",
+                    f"timestep {float(settings['dt'])!r}", "fix integrate all nve/disk",
+                    "compute cp all pair ihs/disk",
+                    "compute virial_atom all stress/atom NULL virial",
+                    "thermo_style custom step c_cp[1]", "thermo_modify norm no", "thermo 0"):
+        lmp.command(command)
+    return lmp
+
+
+def add_strip_virial(lmp, L, gradient_axis, n_strips, every):
+    """Per-strip sums of the per-atom virial W_xy (= −stress/atom[4]), averaged over the `every`
+    steps before each multiple of `every` (fix ave/chunk, norm none: sums over atoms)."""
+    axis = "xy"[gradient_axis]
+    lmp.command(f"compute strips all chunk/atom bin/1d {axis} 0.0 {L / n_strips!r} units box "
+                f"nchunk every ids every")
+    lmp.command(f"fix strip_virial all ave/chunk 1 {every} {every} strips c_virial_atom[4] "
+                f"norm none ave one")
+
+
+def read_strip_virial(lmp, n_strips):
+    """W_xy per strip (sim units), the average of fix ave/chunk's last `every` steps."""
+    # fix ave/chunk's global array: columns coordinate, count, then the value
+    return np.array([-lmp.extract_fix("strip_virial", 0, 2, row, 2) for row in range(n_strips)])
+
+
+def _collisions(lmp):
+    """Cumulative binary collisions of the pair style (compute pair ihs/disk, c_cp[1])."""
+    return float(lmp.numpy.extract_compute("cp", 0, 1)[0])
+
+
+def _state(lmp, N):
+    x = lmp.numpy.extract_atom("x")[:N, :2].copy()
+    v = lmp.numpy.extract_atom("v")[:N]
+    return x, v
+
+
+@dataclass(frozen=True)
+class Window:
+    """One dump's window, per strip averages over its samples (sim units at T̄ ≈ T_ref)."""
+
+    tau: float
+    phase: float              # θ of the dump's shear fit (u_f ≈ A cos(k0 s + θ))
+    flow_axis: int
+    counts: np.ndarray
+    temperature: np.ndarray
+    shear_rate: np.ndarray
+    kinetic_stress: np.ndarray
+    collisional_stress: np.ndarray
+    T_bar: float
+    collision_rate: float     # per particle per sim time, counted in the window
+    segments: int
+    mode_sums: dict           # Σ over segments and strips: "P_gamma", "gamma2", and per model
+
+
+def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
+               sample_tau=SAMPLE_TAU, harmonics=FLOW_HARMONICS, models=None) -> Window:
+    """Rebuild one dump at its sim scale and measure the strips' stress over a window."""
+    alpha, phi = float(settings["alpha"]), float(settings["phi"])
+    T_ref = float(settings.get("T_ref", 1.0))
+    L = float(frame.box_length)
+    N = frame.n_particles
+    shear = fits.fit_shear_state(frame.positions, frame.velocities, L)
+    flow_axis = shear.flow_axis
+    lam = float(frame.lam) if np.isfinite(frame.lam) else 1.0
+    velocities = frame.velocities * lam
+    # the run's sim scale at this dump: T̄ at T_ref (as the driver's rescaling keeps it)
+    T_start = strip_sample(frame.positions, velocities, L, flow_axis, n_strips, harmonics).T_bar
+    velocities = velocities * math.sqrt(T_ref / T_start)
+    omega_ref = float(settings.get("omega_ref") or theory.collision_frequency(phi, T=T_ref))
+    steps_per_sample = max(1, int(round(sample_tau / (omega_ref * float(settings["dt"])))))
+    segments = max(1, int(round(window_tau / sample_tau)))
+    models = models or _models(alpha)
+    lmp = rebuild(frame.positions, velocities, settings)
+    try:
+        add_strip_virial(lmp, L, 1 - flow_axis, n_strips, steps_per_sample)
+        lmp.command("run 0 post no")
+        h = L / n_strips
+        sums = {"P_gamma": 0.0, "gamma2": 0.0, **{name: 0.0 for name in models}}
+        acc = {k: np.zeros(n_strips) for k in ("counts", "T", "rate", "kin", "col")}
+        collisions_start = _collisions(lmp)
+        sim_time = 0.0
+        x, v = _state(lmp, N)
+        before = strip_sample(x, v[:, :2], L, flow_axis, n_strips, harmonics)
+        for _ in range(segments):
+            lmp.command(f"run {steps_per_sample} pre no post no")
+            sim_time += steps_per_sample * float(settings["dt"])
+            x, v = _state(lmp, N)
+            after = strip_sample(x, v[:, :2], L, flow_axis, n_strips, harmonics)
+            collisional = read_strip_virial(lmp, n_strips) / (h * L)
+            # the segment's kinetic quantities: the mean of its two ends (trapezoid)
+            counts = 0.5 * (before.counts + after.counts)
+            T = 0.5 * (before.temperature + after.temperature)
+            rate = 0.5 * (before.shear_rate + after.shear_rate)
+            kinetic = 0.5 * (before.kinetic_stress + after.kinetic_stress)
+            total = kinetic + collisional
+            sums["P_gamma"] += float(np.sum(-total * rate))
+            sums["gamma2"] += float(np.sum(rate ** 2))
+            n_local = counts / (h * L)
+            for name, model in models.items():
+                sums[name] += float(np.sum(model(n_local, T, rate) * rate ** 2))
+            for key, value in zip(acc, (counts, T, rate, kinetic, collisional)):
+                acc[key] += value
+            # rescale to T̄ = T_ref, as the driver does between its chunks
+            factor = math.sqrt(T_ref / after.T_bar)
+            v[:, :2] *= factor
+            before = strip_sample(x, v[:, :2], L, flow_axis, n_strips, harmonics)
+        collisions = _collisions(lmp) - collisions_start
+    finally:
+        lmp.close()
+    mean = {k: a / segments for k, a in acc.items()}
+    return Window(tau=float(frame.tau), phase=float(shear.phase.value), flow_axis=flow_axis,
+                  counts=mean["counts"], temperature=mean["T"], shear_rate=mean["rate"],
+                  kinetic_stress=mean["kin"], collisional_stress=mean["col"],
+                  T_bar=float(np.nanmean(mean["T"])),
+                  collision_rate=float(2.0 * collisions / (N * sim_time)), segments=segments,
+                  mode_sums=sums)
+
+
+def _models(alpha):
+    """η(n, T, γ̇) of each compared model (σ = m = 1)."""
+    phi_of = lambda n: n * np.pi / 4.0          # noqa: E731  (2D: φ = nπσ²/4)
+
+    def garzo_dufty(n, T, rate):
+        return transport.coefficients(phi_of(n), T, alpha, transport.GARZO_DUFTY).shear_viscosity
+
+    def elastic_enskog(n, T, rate):
+        return transport.coefficients(phi_of(n), T, alpha,
+                                      transport.ELASTIC_ENSKOG).shear_viscosity
+
+    def non_newtonian(n, T, rate):
+        c = transport.coefficients(phi_of(n), T, alpha, transport.GARZO_DUFTY)
+        a_tilde = np.abs(rate) * c.shear_viscosity / c.pressure
+        return c.shear_viscosity * bgk_viscosity_factor(a_tilde)
+
+    return {"garzo_dufty": garzo_dufty, "elastic_enskog": elastic_enskog,
+            "non_newtonian": non_newtonian}
+
+
+# --------------------------------------------------------------------------------------------
+# The run: every late dump, summarised
+# --------------------------------------------------------------------------------------------
+class ShearViscosity:
+    """η_eff(y) of a run's late shear state against Enskog and the USF rheology.
+
+    Parameters here, `compute(run_dir)` does the work (seconds at N = 400), results as
+    properties. tau_min: the late window (analyse.TAU_FIT_MIN); max_dumps: use only the last
+    so many late dumps (None: all)."""
+
+    def __init__(self, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU, sample_tau=SAMPLE_TAU,
+                 tau_min=TAU_FIT_MIN, max_dumps=None, harmonics=FLOW_HARMONICS):
+        if int(n_strips) != n_strips or n_strips < 4:
+            raise ValueError(f"n_strips must be an integer >= 4, got {n_strips!r}")
+        for name, value in (("window_tau", window_tau), ("sample_tau", sample_tau)):
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive number of collisions per "
+                                 f"particle, got {value!r}")
+        if sample_tau > window_tau:
+            raise ValueError(f"sample_tau ({sample_tau}) must not exceed window_tau "
+                             f"({window_tau})")
+        if max_dumps is not None and (int(max_dumps) != max_dumps or max_dumps < 1):
+            raise ValueError(f"max_dumps must be an integer >= 1 (or None), got {max_dumps!r}")
+        self.n_strips, self.window_tau, self.sample_tau = int(n_strips), window_tau, sample_tau
+        self.tau_min, self.max_dumps, self.harmonics = tau_min, max_dumps, harmonics
+        self._windows = None
+
+    def compute(self, run_dir, frames=None, settings=None, progress=None):
+        from analysis import reading
+
+        settings = reading.read_settings(run_dir) if settings is None else settings
+        check_settings(settings)
+        frames = reading.read_frames(run_dir, precision="float64") if frames is None else frames
+        late = [f for f in frames if f.tau >= self.tau_min]
+        if self.max_dumps is not None:
+            late = late[-self.max_dumps:]
+        if len(late) < 2:
+            raise NoShearState(f"{len(late)} dumps with τ >= {self.tau_min:g}: the late shear "
+                               f"state needs at least 2 (one window each)")
+        self.settings = settings
+        self.N, self.phi, self.alpha = int(settings["N"]), float(settings["phi"]), \
+            float(settings["alpha"])
+        self.L = float(settings["L"])
+        self._windows = []
+        for i, frame in enumerate(late):
+            self._windows.append(run_window(frame, settings, self.n_strips, self.window_tau,
+                                            self.sample_tau, self.harmonics))
+            if progress is not None:
+                progress(i + 1, len(late))
+        return self
+
+    # ------------------------------------------------------------------ results
+    def _need(self):
+        if self._windows is None:
+            raise RuntimeError("call compute(run_dir) first")
+        return self._windows
+
+    @property
+    def windows(self) -> list[Window]:
+        return self._need()
+
+    @property
+    def k0(self):
+        return 2 * np.pi / self.L
+
+    def _per_window(self, f):
+        values = np.array([f(w) for w in self._need()], dtype=float)
+        sem = values.std(ddof=1) / math.sqrt(values.size) if values.size > 1 else float("nan")
+        return fits.Estimate(float(values.mean()), float(sem))
+
+    def viscosity_ratio(self, model="garzo_dufty") -> fits.Estimate:
+        """η_mode over the model's η at the strips' (n, T) weighted alike (Σ P(−γ̇)/Σ η γ̇²)."""
+        return self._per_window(lambda w: w.mode_sums["P_gamma"] / w.mode_sums[model])
+
+    @property
+    def D_perp(self) -> fits.Estimate:
+        """η_mode/(m n̄ ω̄): the kinematic viscosity the shear mode feels, per collision."""
+        n_bar = self.N / self.L ** 2
+        return self._per_window(lambda w: w.mode_sums["P_gamma"] / w.mode_sums["gamma2"]
+                                / (MASS * n_bar * w.collision_rate))
+
+    @property
+    def reduced_shear_rate(self) -> fits.Estimate:
+        """a* = |γ̇|/ω_Enskog(n, T), γ̇²-weighted over the strips (Navier–Stokes assumes a* ≪ 1)."""
+        def one(w):
+            n = w.counts / (self.L ** 2 / self.n_strips)
+            omega = theory.collision_frequency(n * np.pi / 4, w.temperature)
+            a = np.abs(w.shear_rate) / omega
+            return float(np.sum(a * w.shear_rate ** 2) / np.sum(w.shear_rate ** 2))
+        return self._per_window(one)
+
+    @property
+    def kinetic_fraction(self) -> fits.Estimate:
+        """The kinetic part's share of the mode-weighted stress."""
+        return self._per_window(lambda w: float(
+            np.sum(-w.kinetic_stress * w.shear_rate)
+            / np.sum(-(w.kinetic_stress + w.collisional_stress) * w.shear_rate)))
+
+    def strips(self) -> dict:
+        """Per strip, in the frame of the shear phase ψ = k0 s + θ (binned as the strips):
+        n/n̄, T/T̄, a*, η_eff/η_GD, η_eff/η_elastic-Enskog, η_eff/η_USF, mean and sem over the
+        windows. Strips with |γ̇| < STEEP_FRACTION·max are kept but flagged (steep False)."""
+        models = _models(self.alpha)
+        h = self.L / self.n_strips
+        edges = np.linspace(-np.pi, np.pi, self.n_strips + 1)
+        columns = {k: [[] for _ in range(self.n_strips)] for k in
+                   ("n_over_n_bar", "T_over_T_bar", "reduced_shear_rate",
+                    "eta_over_garzo_dufty", "eta_over_elastic_enskog", "eta_over_non_newtonian",
+                    "steep")}
+        for w in self._need():
+            centres = (np.arange(self.n_strips) + 0.5) * h
+            psi = np.angle(np.exp(1j * (self.k0 * centres + w.phase)))
+            n = w.counts / (h * self.L)
+            P = w.kinetic_stress + w.collisional_stress
+            eta_eff = -P / w.shear_rate
+            steep = np.abs(w.shear_rate) > STEEP_FRACTION * np.abs(w.shear_rate).max()
+            omega = theory.collision_frequency(n * np.pi / 4, w.temperature)
+            row = {"n_over_n_bar": n / (self.N / self.L ** 2),
+                   "T_over_T_bar": w.temperature / w.T_bar,
+                   "reduced_shear_rate": np.abs(w.shear_rate) / omega,
+                   **{f"eta_over_{name}": eta_eff / model(n, w.temperature, w.shear_rate)
+                      for name, model in models.items()},
+                   "steep": steep.astype(float)}
+            bins = np.clip(np.digitize(psi, edges) - 1, 0, self.n_strips - 1)
+            for j, b in enumerate(bins):
+                for key in columns:
+                    columns[key][b].append(row[key][j])
+        out = {"psi": (0.5 * (edges[1:] + edges[:-1])).tolist()}
+        for key, cells in columns.items():
+            out[key] = [float(np.mean(c)) if c else None for c in cells]
+            if key != "steep":
+                out[key + "_sem"] = [float(np.std(c, ddof=1) / math.sqrt(len(c)))
+                                     if len(c) > 1 else None for c in cells]
+        return out
+
+    def steep_strip_ratio(self, model="garzo_dufty") -> fits.Estimate:
+        """Mean over the steep strips (|γ̇| > STEEP_FRACTION max) of η_eff(s)/η_model(s)."""
+        model_fn = _models(self.alpha)[model]
+        h = self.L / self.n_strips
+
+        def one(w):
+            steep = np.abs(w.shear_rate) > STEEP_FRACTION * np.abs(w.shear_rate).max()
+            n = w.counts / (h * self.L)
+            eta = -(w.kinetic_stress + w.collisional_stress) / w.shear_rate
+            return float(np.mean((eta / model_fn(n, w.temperature, w.shear_rate))[steep]))
+        return self._per_window(one)
+
+
+def D_perp_from_decay_rate(rate, L):
+    """r/(2k0²): the D⊥ a decay rate r of T̄(τ) reads as in the zeroth order (r = 2D⊥k0²)."""
+    return rate / (2.0 * (2 * np.pi / L) ** 2)
+
+
+def main(argv=None):
+    import time
+
+    parser = argparse.ArgumentParser(prog="python -m analysis.viscosity",
+                                     description=__doc__.split("\n")[0])
+    parser.add_argument("run_dirs", nargs="+", metavar="RUN")
+    parser.add_argument("--window-tau", type=float, default=WINDOW_TAU)
+    parser.add_argument("--sample-tau", type=float, default=SAMPLE_TAU)
+    parser.add_argument("--strips", type=int, default=PROFILE_BINS)
+    parser.add_argument("--json", action="store_true", help="print one JSON object per run")
+    args = parser.parse_args(argv)
+    try:
+        ShearViscosity(args.strips, args.window_tau, args.sample_tau)
+    except ValueError as error:
+        parser.error(str(error))
+    for run in args.run_dirs:
+        start = time.perf_counter()
+        try:
+            v = ShearViscosity(args.strips, args.window_tau, args.sample_tau).compute(run)
+        except NoShearState as error:
+            print(f"{run}: skipped ({error})", file=sys.stderr)
+            continue
+        seconds = time.perf_counter() - start
+        row = {"run": run, "dumps": len(v.windows),
+               **{f"eta_over_{m}": v.viscosity_ratio(m).as_dict()
+                  for m in ("garzo_dufty", "elastic_enskog", "non_newtonian")},
+               "D_perp": v.D_perp.as_dict(), "reduced_shear_rate": v.reduced_shear_rate.as_dict(),
+               "kinetic_fraction": v.kinetic_fraction.as_dict(), "seconds": round(seconds, 2)}
+        if args.json:
+            print(json.dumps(row))
+        else:
+            print(f"{run}: {len(v.windows)} dumps, {seconds:.1f} s; η_eff/η_GD "
+                  f"{_fmt(v.viscosity_ratio('garzo_dufty'))}, /η_Enskog(α=1) "
+                  f"{_fmt(v.viscosity_ratio('elastic_enskog'))}, /η_USF "
+                  f"{_fmt(v.viscosity_ratio('non_newtonian'))}; D⊥ {_fmt(v.D_perp)}; a* "
+                  f"{_fmt(v.reduced_shear_rate)}; kinetic share {_fmt(v.kinetic_fraction)}")
+
+
+def _fmt(e):
+    return f"{e.value:.4f} ± {e.sem:.4f}"
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,178 @@
+"""Tests of analysis/viscosity.py: the strips' kinetic stress and flow (numpy), the per-atom
+virial of pair ihs/disk summed per strip (LAMMPS), and Enskog's η recovered from an elastic
+shear wave (slow)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from analysis import theory, viscosity
+
+L, N_STRIPS = 28.0, 8
+
+
+def _planted(rng, n, T=1.0, amplitude=0.8, stress=0.3, theta=0.4):
+    """Uniform positions; v_x = A cos(k0y + θ) + c_x, v_y = c_y with Gaussian c of variance T
+    and correlation ⟨c_x c_y⟩ = −stress·sin(k0y + θ) (a planted kinetic P_xy(y)/n)."""
+    k0 = 2 * np.pi / L
+    positions = rng.uniform(0, L, size=(n, 2))
+    y = positions[:, 1]
+    rho = -stress * np.sin(k0 * y + theta) / T
+    z1, z2 = rng.standard_normal((2, n))
+    c_x = math.sqrt(T) * z1
+    c_y = math.sqrt(T) * (rho * z1 + np.sqrt(1 - rho ** 2) * z2)
+    velocities = np.column_stack([amplitude * np.cos(k0 * y + theta) + c_x, c_y])
+    return positions, velocities
+
+
+def test_strip_sample_recovers_the_planted_kinetic_stress_temperature_and_shear_rate():
+    rng = np.random.default_rng(5)
+    n, T, A, stress, theta = 40000, 1.0, 0.8, 0.3, 0.4
+    positions, velocities = _planted(rng, n, T, A, stress, theta)
+    sample = viscosity.strip_sample(positions, velocities, L, flow_axis=0, n_strips=N_STRIPS)
+    k0, h = 2 * np.pi / L, L / N_STRIPS
+    lo, hi = np.arange(N_STRIPS) * h, (np.arange(N_STRIPS) + 1) * h
+    density = n / L ** 2
+    # strip means of the planted fields (exact integrals over each strip)
+    planted_stress = density * stress * (np.cos(k0 * hi + theta) - np.cos(k0 * lo + theta)) / (k0 * h)
+    planted_rate = A * (np.cos(k0 * hi + theta) - np.cos(k0 * lo + theta)) / h
+    counts = sample.counts
+    # sampling error of Σ c_x c_y per strip: sqrt(count·(T² + ρ²T²)) / area
+    sem_stress = np.sqrt(counts * (T ** 2 + stress ** 2)) / (h * L)
+    assert np.all(np.abs(sample.kinetic_stress - planted_stress) < 4 * sem_stress)
+    # the fitted flow's error: ~ (T/n)^½ per coefficient, times k0 for the rate
+    assert np.allclose(sample.shear_rate, planted_rate, atol=6 * k0 * math.sqrt(2 * T / n))
+    # T per strip: Maxwellian sem T·(1/count)^½ (two components)
+    assert np.all(np.abs(sample.temperature - T) < 4 * T / np.sqrt(counts))
+    # the other axis: flow along y varying with x gives the same numbers with x and y swapped
+    swapped = viscosity.strip_sample(positions[:, ::-1], velocities[:, ::-1], L, flow_axis=1,
+                                     n_strips=N_STRIPS)
+    assert np.allclose(swapped.kinetic_stress, sample.kinetic_stress, rtol=1e-12, atol=1e-12)
+
+
+def test_strip_sample_refuses_bad_parameters():
+    positions, velocities = _planted(np.random.default_rng(1), 100)
+    with pytest.raises(ValueError, match="flow_axis"):
+        viscosity.strip_sample(positions, velocities, L, flow_axis=2)
+    with pytest.raises(ValueError, match="n_strips"):
+        viscosity.strip_sample(positions, velocities, L, flow_axis=0, n_strips=1)
+    for kwargs, name in (({"window_tau": 0}, "window_tau"), ({"sample_tau": -1}, "sample_tau"),
+                         ({"n_strips": 2}, "n_strips"), ({"max_dumps": 0}, "max_dumps"),
+                         ({"window_tau": 1, "sample_tau": 2}, "sample_tau")):
+        with pytest.raises(ValueError, match=name):
+            viscosity.ShearViscosity(**kwargs)
+
+
+def _gas_settings(N, phi, alpha, kappa=0.01, steps_per_contact=10):
+    L_box = float(theory.box_length(N, phi))
+    omega = float(theory.collision_frequency(phi, 1.0))
+    contact_time = kappa / omega
+    return {"N": N, "phi": phi, "alpha": alpha, "L": L_box, "contact_time": contact_time,
+            "dt": contact_time / steps_per_contact, "diameter": 1.0, "calibrate": True,
+            "skin": 0.25, "T_ref": 1.0, "omega_ref": omega}
+
+
+def _lattice_gas(rng, settings, T=1.0):
+    """N disks on a jittered square lattice (no overlaps at φ = 0.4), Maxwellian velocities."""
+    N, L_box = settings["N"], settings["L"]
+    side = int(round(math.sqrt(N)))
+    a = L_box / side
+    grid = (np.stack(np.meshgrid(np.arange(side), np.arange(side)), -1).reshape(-1, 2) + 0.5) * a
+    positions = grid + rng.uniform(-0.5, 0.5, grid.shape) * (a - 1.0) * 0.9
+    velocities = rng.normal(scale=math.sqrt(T), size=(N, 2))
+    return positions, velocities - velocities.mean(0)
+
+
+def test_per_atom_virial_summed_per_strip_is_the_global_virial():
+    # pair ihs/disk tallies with ev_tally (a central force): the per-atom virial of compute
+    # stress/atom, binned per strip every step by fix ave/chunk, must add up to the pressure
+    # compute's virial averaged over the same steps, to round-off
+    pytest.importorskip("lammps")
+    settings = _gas_settings(100, 0.4, 0.85)
+    positions, velocities = _lattice_gas(np.random.default_rng(2), settings)
+    lmp = viscosity.rebuild(positions, velocities, settings)
+    try:
+        every = 2000         # ~2 collisions per particle: ~100 collisions
+        viscosity.add_strip_virial(lmp, settings["L"], 1, N_STRIPS, every)
+        lmp.command("compute virial all pressure NULL virial")
+        lmp.command(f"fix global_virial all ave/time 1 {every} {every} c_virial[4] c_virial[1]")
+        lmp.command("compute sum_xx all reduce sum c_virial_atom[1]")
+        lmp.command(f"fix atom_xx all ave/time 1 {every} {every} c_sum_xx")
+        lmp.command(f"run {every}")
+        area = settings["L"] ** 2
+        strips = viscosity.read_strip_virial(lmp, N_STRIPS)
+        global_xy = lmp.extract_fix("global_virial", 0, 1, 0) * area
+        global_xx = lmp.extract_fix("global_virial", 0, 1, 1) * area
+        atom_xx = -lmp.extract_fix("atom_xx", 0, 0)
+        collisions = float(lmp.numpy.extract_compute("cp", 0, 1)[0])
+    finally:
+        lmp.close()
+    assert collisions > 10                       # the window saw collisions
+    assert abs(global_xx) > 0 and abs(strips.sum()) > 0
+    assert strips.sum() == pytest.approx(global_xy, rel=1e-10, abs=1e-12 * abs(global_xx))
+    assert atom_xx == pytest.approx(global_xx, rel=1e-10)
+
+
+def _shear_wave_gas(seed, settings, amplitude=1.5):
+    """An elastic gas with the wave A v̄0 cos(k0 y) after ~10 collisions per particle (the
+    lattice's structure relaxed): (positions, velocities)."""
+    positions, velocities = _lattice_gas(np.random.default_rng(seed), settings)
+    k0 = 2 * np.pi / settings["L"]
+    velocities[:, 0] += amplitude * math.sqrt(2.0) * np.cos(k0 * positions[:, 1])
+    lmp = viscosity.rebuild(positions, velocities, settings)
+    try:
+        lmp.command("run 10000")
+        return (np.mod(lmp.numpy.extract_atom("x")[:settings["N"], :2], settings["L"]),
+                lmp.numpy.extract_atom("v")[:settings["N"], :2].copy())
+    finally:
+        lmp.close()
+
+
+def _decay_D(positions, velocities, settings, tau=40):
+    """D⊥ from the wave's own decay: ln A(τ) falls at D⊥k0² per collision (no rescaling)."""
+    from analysis import fits
+
+    L_box, N = settings["L"], settings["N"]
+    lmp = viscosity.rebuild(positions, velocities, settings)
+    taus, log_A = [], []
+    try:
+        lmp.command("run 0")       # compute pair reads the tallies of an evaluated step
+        start = float(lmp.numpy.extract_compute("cp", 0, 1)[0])
+        for _ in range(tau):
+            x = np.mod(lmp.numpy.extract_atom("x")[:N, :2], L_box)
+            v = lmp.numpy.extract_atom("v")[:N, :2].copy()
+            taus.append(2 * (float(lmp.numpy.extract_compute("cp", 0, 1)[0]) - start) / N)
+            log_A.append(math.log(fits.fit_shear_state(x, v, L_box).amplitude.value))
+            lmp.command("run 1000")
+    finally:
+        lmp.close()
+    return -np.polyfit(taus, log_A, 1)[0] / (2 * np.pi / L_box) ** 2
+
+
+@pytest.mark.slow
+def test_stress_viscosity_reproduces_the_decay_of_an_elastic_shear_wave():
+    # Elastic disks (α = 1), N = 400, φ = 0.4, a shear wave 1.5 v̄0 cos(k0y) (a* ≈ 0.08,
+    # Newtonian): the D⊥ = η_mode/(m n̄ ω) of the measured stress must be the D⊥ at which the
+    # wave decays in the same gas (momentum balance, no theory in between); 3 combined
+    # standard errors over independent gases. Measured (seeds 21–23): stress 0.304 ± 0.017,
+    # decay 0.301 ± 0.005, Enskog (Gass) 0.340: this MD's η is ~11% below Enskog's.
+    pytest.importorskip("lammps")
+    from analysis.reading import Frame
+
+    settings = _gas_settings(400, 0.4, 1.0)
+    L_box, n_bar = settings["L"], 400 / settings["L"] ** 2
+    stress, decay = [], []
+    for seed in (21, 22, 23):     # independent gases: the scatter between them is the error
+        x, v = _shear_wave_gas(seed, settings)
+        frame = Frame(positions=x, velocities=v, ids=np.arange(1, 401), box_length=L_box,
+                      step=0, tau=200.0, lam=1.0)
+        window = viscosity.run_window(frame, settings, window_tau=40.0)
+        stress.append(window.mode_sums["P_gamma"] / window.mode_sums["gamma2"]
+                      / (n_bar * window.collision_rate))
+        decay.append(_decay_D(x, v, settings))
+    stress, decay = np.array(stress), np.array(decay)
+    sem = math.hypot(stress.std(ddof=1), decay.std(ddof=1)) / math.sqrt(3)
+    print("elastic shear wave D_perp: stress", stress, "decay", decay)
+    assert abs(stress.mean() - decay.mean()) < 3 * sem, (stress, decay)
+    assert sem < 0.05       # the test can fail: the two differ by more than 0.15 if biased
