@@ -9,7 +9,10 @@ applies; "theory" null where the theory has no number; optional "theory_sem" whe
 reference is itself measured, "theory_paper" for the paper's quoted value). Signs: dT_dn_ratio
 is signed, the theory −|δT̃/δñ| (dense regions cold). Besides the entries, the key "meta"
 holds the run's N, φ, α, final τ, and "skipped" the groups that could not be measured, with the
-reason (e.g. a short run has no τ > 200 window).
+reason (e.g. a short run has no τ > 200 window). The group "viscosity" (analysis/viscosity.py)
+re-simulates VISCOSITY_WINDOW_TAU collisions per particle after each late dump in LAMMPS to
+measure P_xy per strip (eta_eff, D_perp_measured_viscosity); it is skipped, with the reason, for
+a folder whose run.json cannot be rebuilt (no contact_time, dt, …) or with no late dumps.
 
 Partial data is refused: a folder that is not the complete run its run.json describes (status
 not "complete", τ short of the end, a listed dump missing or cut, timeseries.csv empty or not
@@ -44,6 +47,10 @@ GROWTH_TAU_MAX = 20.0  # linear noise-driven growth; by τ = 50 the nonlinear te
 # flow: at N = 400 the flow energy shows in the cooling rate by τ ~ 10)
 EARLY_RATES_WINDOW = (1.0, 6.0)
 PROFILE_BINS = 16  # strips for δñ(y), δT̃(y): ~25 disks per strip at N = 400
+# The measured viscosity (analysis/viscosity.py): collisions per particle re-simulated after each
+# late dump. 2 per dump: ~0.08 s per dump at N = 400 (the paper preset's 9 late dumps: 0.7 s a
+# run), a run's error ~5% (the scatter between dumps); 0 skips the measurement
+VISCOSITY_WINDOW_TAU = 2.0
 T0 = 1.0  # initial temperature (units)
 MASS = 1.0
 
@@ -375,6 +382,58 @@ def _late_state_averages(frames, N, phi, alpha, tau_fit_min):
     }
 
 
+def _viscosity(run_dir, settings, frames, N, phi, alpha, tau_fit_min, window_tau,
+               decay_rate=None):
+    """η_eff of the late shear state from the strips' P_xy (analysis/viscosity.py), its ratio
+    to the Navier–Stokes models at the strips' n, T, and the D⊥ it gives beside the one the
+    decay rate of T̄ reads as (r/(2k0²))."""
+    from analysis import theory, viscosity
+
+    if not window_tau:
+        raise ValueError("viscosity window 0 (--viscosity-window-tau 0): not measured")
+    try:
+        measured = viscosity.ShearViscosity(window_tau=window_tau, tau_min=tau_fit_min,
+                                            sample_tau=min(viscosity.SAMPLE_TAU, window_tau))
+        measured.compute(run_dir, frames=frames, settings=settings)
+    except RuntimeError as error:     # LAMMPS or the plugin missing or refusing the state
+        raise ValueError(f"the LAMMPS rebuild failed: {error}") from None
+    window = [measured.windows[0].tau, measured.windows[-1].tau]
+    at = f"{len(measured.windows)} late dumps, {window_tau:g} collisions per particle each"
+    out = {}
+    for model, label in (("garzo_dufty", "Garzó–Dufty η"), ("elastic_enskog", "Enskog (α = 1) η"),
+                         ("non_newtonian", "USF Grad/BGK η(ã)")):
+        out[f"viscosity_ratio_{model}"] = entry(
+            measured.viscosity_ratio(model), window=window, window_of="tau", theory=1.0,
+            theory_label=f"{label} at the strips' n, T",
+            label=f"η_eff/η from P_xy per strip, γ̇²-weighted ({at})")
+    D_decay = None
+    if decay_rate is not None and decay_rate.get("value") is not None:
+        L = float(settings["L"])
+        D_decay = {"value": viscosity.D_perp_from_decay_rate(decay_rate["value"], L),
+                   "sem": viscosity.D_perp_from_decay_rate(decay_rate["sem"] or 0.0, L)}
+        out["D_perp_from_decay_rate"] = entry(
+            D_decay["value"], sem=D_decay["sem"], window=decay_rate.get("window"),
+            window_of="tau", theory=theory.D_perp(phi), theory_label="Enskog D⊥",
+            label="r/(2k0²): the D⊥ the decay rate of T̄ reads as (σ² per collision)")
+    out["D_perp_measured_viscosity"] = entry(
+        measured.D_perp, window=window, window_of="tau",
+        theory=None if D_decay is None else D_decay["value"],
+        theory_sem=None if D_decay is None else D_decay["sem"],
+        theory_label="r/(2k0²) of this run" if D_decay else None,
+        label=f"η_mode/(m n̄ ω) from P_xy per strip (σ² per collision; {at})")
+    out["reduced_shear_rate"] = entry(measured.reduced_shear_rate, window=window,
+                                      window_of="tau",
+                                      label="a* = |γ̇|/ω_Enskog(n, T) per strip, γ̇²-weighted")
+    out["viscosity_kinetic_fraction"] = entry(measured.kinetic_fraction, window=window,
+                                              window_of="tau",
+                                              label="kinetic share of the γ̇²-weighted P_xy")
+    out["eta_eff_strips"] = {**measured.strips(),
+                             "label": "per shear-phase bin ψ = k0s + θ: mean (and sem) over "
+                                      "the late dumps of n/n̄, T/T̄, a*, η_eff/η of each model; "
+                                      "steep: share of entries with |γ̇| > half its max"}
+    return out
+
+
 def _growth(frames, phi, alpha, growth_tau_max):
     """The power history of the unstable shear modes at the early dumps. One run holds one
     realisation of each mode (two independent vectors per |k|), too few to fit z⊥(k) alone: the
@@ -400,11 +459,14 @@ class PartialRun(ValueError):
 
 def analyse_run(run_dir, tau_fit_min=TAU_FIT_MIN, haff_tau_max=HAFF_TAU_MAX,
                 growth_tau_max=GROWTH_TAU_MAX, profile_bins=PROFILE_BINS,
-                allow_partial=False) -> dict:
+                allow_partial=False, viscosity_window_tau=VISCOSITY_WINDOW_TAU) -> dict:
     """Every §4 quantity of one run folder (ARCHITECTURE.md formats) with its theory value.
     A folder that is not a complete run raises PartialRun unless allow_partial."""
     from analysis import reading
 
+    if not (math.isfinite(viscosity_window_tau) and viscosity_window_tau >= 0):
+        raise ValueError(f"viscosity_window_tau must be >= 0 collisions per particle (0 skips "
+                         f"the measured viscosity), got {viscosity_window_tau!r}")
     settings = reading.read_settings(run_dir)
     partial = reading.partial_reasons(run_dir, settings)
     if partial and not allow_partial:
@@ -431,6 +493,8 @@ def analyse_run(run_dir, tau_fit_min=TAU_FIT_MIN, haff_tau_max=HAFF_TAU_MAX,
         "early_rates": lambda: _early_rates(timeseries, phi, alpha),
         "late_state": lambda: _late_state_averages(frames, N, phi, alpha, tau_fit_min),
         "growth": lambda: _growth(frames, phi, alpha, growth_tau_max),
+        "viscosity": lambda: _viscosity(run_dir, settings, frames, N, phi, alpha, tau_fit_min,
+                                        viscosity_window_tau, result.get("T_decay_rate")),
     }
     uses_timeseries = ("temperature_from_omega", "tail", "haff", "early_rates")
     for name, measure in groups.items():
@@ -467,17 +531,24 @@ def main(argv=None):
     parser.add_argument("--haff-tau-max", type=float, default=HAFF_TAU_MAX)
     parser.add_argument("--growth-tau-max", type=float, default=GROWTH_TAU_MAX)
     parser.add_argument("--profile-bins", type=int, default=PROFILE_BINS)
+    parser.add_argument("--viscosity-window-tau", type=float, default=VISCOSITY_WINDOW_TAU,
+                        help="collisions per particle re-simulated after each late dump for "
+                             "the measured viscosity (0: skip it)")
     parser.add_argument("--allow-partial", action="store_true",
                         help="analyse a folder that is not a complete run (still running, "
                              "cut short, a dump missing): analysis.json meta then says "
                              "\"partial\": true with the reasons")
     args = parser.parse_args(argv)
+    if not (math.isfinite(args.viscosity_window_tau) and args.viscosity_window_tau >= 0):
+        parser.error(f"--viscosity-window-tau must be >= 0 (0 skips it), got "
+                     f"{args.viscosity_window_tau:g}")
     from analysis.reading import RunFolderError
     try:
         path = write_analysis(args.run_dir, tau_fit_min=args.tau_fit_min,
                               haff_tau_max=args.haff_tau_max,
                               growth_tau_max=args.growth_tau_max,
-                              profile_bins=args.profile_bins, allow_partial=args.allow_partial)
+                              profile_bins=args.profile_bins, allow_partial=args.allow_partial,
+                              viscosity_window_tau=args.viscosity_window_tau)
     except (RunFolderError, PartialRun, FileNotFoundError) as error:
         print(f"python -m analysis analyse: {error}", file=sys.stderr)
         return 2

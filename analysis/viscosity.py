@@ -212,6 +212,7 @@ class Window:
     collision_rate: float     # per particle per sim time, counted in the window
     segments: int
     mode_sums: dict           # Σ over segments and strips: "P_gamma", "gamma2", and per model
+    trace: np.ndarray         # per segment: Σ_s −P_kinetic γ̇, Σ_s −P_collisional γ̇, Σ_s γ̇²
 
 
 def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
@@ -238,6 +239,7 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
         lmp.command("run 0 post no")
         h = L / n_strips
         sums = {"P_gamma": 0.0, "gamma2": 0.0, **{name: 0.0 for name in models}}
+        trace = []
         acc = {k: np.zeros(n_strips) for k in ("counts", "T", "rate", "kin", "col")}
         collisions_start = _collisions(lmp)
         sim_time = 0.0
@@ -256,6 +258,8 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
             kinetic = 0.5 * (before.kinetic_stress + after.kinetic_stress)
             total = kinetic + collisional
             sums["P_gamma"] += float(np.sum(-total * rate))
+            trace.append((float(np.sum(-kinetic * rate)), float(np.sum(-collisional * rate)),
+                          float(np.sum(rate ** 2))))
             sums["gamma2"] += float(np.sum(rate ** 2))
             n_local = counts / (h * L)
             for name, model in models.items():
@@ -275,7 +279,7 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
                   kinetic_stress=mean["kin"], collisional_stress=mean["col"],
                   T_bar=float(np.nanmean(mean["T"])),
                   collision_rate=float(2.0 * collisions / (N * sim_time)), segments=segments,
-                  mode_sums=sums)
+                  mode_sums=sums, trace=np.array(trace))
 
 
 def _models(alpha):

@@ -164,7 +164,9 @@ def within(item, reference, n_sigma=3.0):
 
 def test_every_group_measured(analysed):
     _, result = analysed
-    assert result["skipped"] == {}
+    # the synthetic run's run.json has no pair-style settings: no LAMMPS rebuild, said so
+    assert set(result["skipped"]) == {"viscosity"}
+    assert "run.json lacks contact_time" in result["skipped"]["viscosity"]
     for key in ("shear_amplitude_over_v0", "E_over_T", "shear_amplitude_over_v0_late",
                 "E_over_T_late", "T_e_fit", "T_e_from_omega", "t_e", "B",
                 "dT_dn_ratio", "T_bar", "E", "v0", "gamma0_haff", "omega0"):
@@ -249,6 +251,42 @@ def test_cli_writes_json(analysed):
     result = json.loads((run / "analysis.json").read_text())
     assert result["meta"]["N"] == N
     assert analyse.is_entry(result["B"])
+
+
+def test_viscosity_group_entries_from_a_lammps_gas():
+    # the measured-viscosity group on two "late dumps" of a real (elastic, shear-wave) LAMMPS
+    # gas: every key in the analysis.json format, the decay-rate D⊥ as its reference
+    pytest.importorskip("lammps")
+    from analysis.reading import Frame
+    from test_viscosity import _gas_settings, _shear_wave_gas
+
+    settings = _gas_settings(400, 0.4, 1.0)
+    frames = [Frame(*_shear_wave_gas(seed, settings), ids=np.arange(1, 401),
+                    box_length=settings["L"], step=0, tau=tau, lam=1.0)
+              for seed, tau in ((21, 200.0), (22, 300.0))]
+    decay = {"value": 0.0170, "sem": 0.0005, "window": [200.0, 300.0]}
+    out = analyse._viscosity(None, settings, frames, 400, 0.4, 1.0, 200.0, 2.0, decay)
+    for key in ("viscosity_ratio_garzo_dufty", "viscosity_ratio_elastic_enskog",
+                "viscosity_ratio_non_newtonian", "D_perp_measured_viscosity",
+                "D_perp_from_decay_rate", "reduced_shear_rate", "viscosity_kinetic_fraction"):
+        assert analyse.is_entry(out[key]) and out[key]["window"] == [200.0, 300.0], key
+    D = out["D_perp_from_decay_rate"]["value"]
+    assert D == pytest.approx(0.0170 / (2 * (2 * np.pi / settings["L"]) ** 2))
+    assert out["D_perp_measured_viscosity"]["theory"] == pytest.approx(D)
+    # a positive viscosity (its value is tested in tests/test_viscosity.py, slow)
+    assert 0.0 < out["D_perp_measured_viscosity"]["value"] < 1.0
+    strips = out["eta_eff_strips"]
+    assert len(strips["psi"]) == analyse.PROFILE_BINS and "eta_over_garzo_dufty" in strips
+    with pytest.raises(ValueError, match="viscosity window 0"):
+        analyse._viscosity(None, settings, frames, 400, 0.4, 1.0, 200.0, 0.0, decay)
+
+
+def test_negative_viscosity_window_is_refused(synthetic_run, capsys):
+    with pytest.raises(ValueError, match="viscosity_window_tau"):
+        analyse.analyse_run(synthetic_run.path, viscosity_window_tau=-1.0)
+    with pytest.raises(SystemExit):
+        analyse.main([str(synthetic_run.path), "--viscosity-window-tau", "-2"])
+    assert "--viscosity-window-tau must be >= 0" in capsys.readouterr().err
 
 
 def test_short_run_skips_late_groups(synthetic_run):
