@@ -177,3 +177,26 @@ def test_partial_run_is_refused_naming_the_problem(synthetic_run, capsys):
     err = capsys.readouterr().err
     assert f"{series}: a header and no rows" in err and "Traceback" not in err
     assert not out.exists()
+
+
+def test_figures_4_5_7_draw_the_hydrodynamics_as_a_third_curve(run_dir, monkeypatch):
+    # measured, zeroth-order theory and the 1D Navier–Stokes solution, each labelled in the
+    # legend; the solution is solved once per scene (cached), not once per figure
+    from analysis import hydrodynamics
+
+    run_figures.hydro_history.cache_clear()
+    solves = []
+    original = hydrodynamics.ShearHydrodynamics.run
+    monkeypatch.setattr(hydrodynamics.ShearHydrodynamics, "run",
+                        lambda self, *a, **k: solves.append(1) or original(self, *a, **k))
+    figures = run_figures.make_run_figures(run_dir)
+    for name in ("fig4_shear_profile", "fig5_energy_temperature", "fig7_density_temperature"):
+        ax = figures[name].axes[0]
+        labels = [line.get_label() for line in ax.lines]
+        legend = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert any("Navier–Stokes" in label for label in labels), (name, labels)
+        assert any("theory" in label for label in legend), (name, legend)
+        assert any("Navier–Stokes" in label for label in legend), (name, legend)
+    run_figures.make_run_figures(run_dir)
+    assert len(solves) == 1
+    plt.close("all")

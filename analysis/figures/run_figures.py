@@ -5,12 +5,17 @@
 writes DIR/{fig3_snapshot, fig4_shear_profile, fig5_energy_temperature,
 fig7_density_temperature, haff, shear_growth}.{png,pdf}; shear_growth is skipped (with a
 message) when the run has too few early dumps. Theory (analysis/theory.py) is drawn beside the
-simulation in every panel. Units: σ = m = T0 = 1.
+simulation in every panel, and in figs 4, 5 and 7 the 1D granular Navier–Stokes solution
+(analysis/hydrodynamics.py, Garzó–Dufty coefficients, no fit) as a third curve: solved once per
+run to the run's final τ (~2 s at N = 400, τ = 1000; `hydro_history`, cached). Its profiles are
+drawn against the MD's coordinate through the shear phase, ψ = k0s + θ with the MD's fitted θ.
+Units: σ = m = T0 = 1.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 from pathlib import Path
 
@@ -20,6 +25,29 @@ from analysis import analyse, fits
 from analysis.figures.style import panel_note, plain_log_ticks, plt, save_figure
 
 THEORY_STYLE = {"color": "k", "linestyle": "--", "linewidth": 1.2}
+HYDRO_STYLE = {"color": "C2", "linestyle": "-.", "linewidth": 1.6}
+
+
+@functools.lru_cache(maxsize=4)
+def hydro_history(N, phi, alpha, tau_end):
+    """The 1D Navier–Stokes solution of the scene to tau_end (one solve per scene, cached)."""
+    from analysis import hydrodynamics
+
+    scene = hydrodynamics.Scene(N=int(N), phi=float(phi), alpha=float(alpha))
+    return hydrodynamics.ShearHydrodynamics(scene).run(float(tau_end))
+
+
+def _hydro_against(history, k0, theta, L):
+    """The hydro profiles (δñ, δT̃, u/v̄0) at the MD's coordinate s = (ψ − θ)/k0 mod L, sorted."""
+    from analysis.hydrodynamics import phase_profiles
+
+    psi, dn, dT, u = phase_profiles(history)
+    s = np.mod((psi - theta) / k0, L)
+    order = np.argsort(s)
+    s, dn, dT, u = s[order], dn[order], dT[order], u[order]
+    # closed periodically, so the curve spans [0, L)
+    wrap = lambda a: np.concatenate([a[-1:], a, a[:1]])   # noqa: E731
+    return np.concatenate([s[-1:] - L, s, s[:1] + L]), wrap(dn), wrap(dT), wrap(u)
 SNAPSHOT_CELL_SIDE = 4.0  # σ: ~8 disks per arrow, so the arrows show the flow, not the noise
 
 
@@ -64,8 +92,9 @@ def plot_snapshot(frame, ax=None):
     return fig
 
 
-def plot_shear_profile(frame, N, phi, alpha, ax=None):
-    """Figure 4: flow component of every particle versus the gradient coordinate, with the fit."""
+def plot_shear_profile(frame, N, phi, alpha, ax=None, hydro=None):
+    """Figure 4: flow component of every particle versus the gradient coordinate, with the fit,
+    the zeroth-order A0 and (hydro: a HydroHistory) the 1D Navier–Stokes profile."""
     from analysis import theory
 
     fig, ax = _new_axes(ax)
@@ -83,6 +112,10 @@ def plot_shear_profile(frame, N, phi, alpha, ax=None):
     A0 = theory.shear_amplitude(N, phi, alpha)
     ax.plot(grid, A0 * np.cos(shear.k0 * grid + shear.phase.value), **THEORY_STYLE,
             label=f"theory A0 = {A0:.2f} (fitted θ)")
+    if hydro is not None:
+        hs, _, _, hu = _hydro_against(hydro, shear.k0, shear.phase.value, frame.box_length)
+        ax.plot(hs, hu, **HYDRO_STYLE, label=f"1D Navier–Stokes at τ = {hydro.tau[-1]:.4g} "
+                                              f"(fitted θ)")
     ax.set_xlabel(f"{coord_name} (σ)")
     ax.set_ylabel(f"{flow_name} / v̄0")
     ax.set_xlim(0, frame.box_length)
@@ -92,8 +125,9 @@ def plot_shear_profile(frame, N, phi, alpha, ax=None):
 
 
 def plot_energy_temperature(timeseries, frames, N, phi, alpha,
-                            tau_fit_min=analyse.TAU_FIT_MIN, ax=None):
-    """Figure 5: E(τ) and T̄(τ) (log scale) with Haff's and the shear state's laws."""
+                            tau_fit_min=analyse.TAU_FIT_MIN, ax=None, hydro=None):
+    """Figure 5: E(τ) and T̄(τ) (log scale) with Haff's and the shear state's laws, and
+    (hydro: a HydroHistory) the 1D Navier–Stokes E(τ) and T̄(τ) from T0 = 1."""
     from analysis import theory
 
     fig, ax = _new_axes(ax)
@@ -125,6 +159,10 @@ def plot_energy_temperature(timeseries, frames, N, phi, alpha,
                     label="(E/T̄)_theory · fitted T̄")
     except ValueError as error:  # no late window in a short run
         print(f"fig5: no late-time law drawn ({error})", file=sys.stderr)
+    if hydro is not None:
+        ax.semilogy(hydro.tau, hydro.T_bar, **HYDRO_STYLE, label="1D Navier–Stokes T̄ (from T0)")
+        ax.semilogy(hydro.tau, hydro.E, color="C2", linestyle=":", linewidth=1.6,
+                    label="1D Navier–Stokes E")
     final = frames[-1]
     shear = analyse.shear_fit_of(final)
     E_over_T = analyse.energy_of(final) / shear.T_bar.value
@@ -137,8 +175,9 @@ def plot_energy_temperature(timeseries, frames, N, phi, alpha,
     return fig
 
 
-def plot_density_temperature(frame, phi, alpha, n_bins=analyse.PROFILE_BINS, ax=None):
-    """Figure 7: δñ and δT̃ along the gradient, half-period fits, and their amplitude ratio."""
+def plot_density_temperature(frame, phi, alpha, n_bins=analyse.PROFILE_BINS, ax=None, hydro=None):
+    """Figure 7: δñ and δT̃ along the gradient, half-period fits, their amplitude ratio, and
+    (hydro: a HydroHistory) the 1D Navier–Stokes δñ, δT̃."""
     from analysis import theory
 
     fig, ax = _new_axes(ax)
@@ -159,6 +198,12 @@ def plot_density_temperature(frame, phi, alpha, n_bins=analyse.PROFILE_BINS, ax=
     a_n = result.density.cos_coefficient.value
     ax.plot(grid, -ratio_theory * a_n * np.cos(2 * (shear.k0 * grid + shear.phase.value)),
             **THEORY_STYLE, label=f"theory δT̃ = −{ratio_theory:.2f}·(fitted δñ)")
+    if hydro is not None:
+        hs, hdn, hdT, _ = _hydro_against(hydro, shear.k0, shear.phase.value, frame.box_length)
+        ax.plot(hs, hdn, color="C0", **{k: v for k, v in HYDRO_STYLE.items() if k != "color"},
+                label="1D Navier–Stokes δñ")
+        ax.plot(hs, hdT, color="C3", **{k: v for k, v in HYDRO_STYLE.items() if k != "color"},
+                label="1D Navier–Stokes δT̃")
     r = result.ratio
     ax.set_title(f"τ = {frame.tau:.4g}: δT̃/δñ = {r.value:.2f} ± {r.sem:.2f} "
                  f"(theory −{ratio_theory:.2f})")
@@ -244,11 +289,13 @@ def make_run_figures(run_dir) -> dict:
     frames = reading.read_frames(run_dir)
     N, phi, alpha = int(settings["N"]), float(settings["phi"]), float(settings["alpha"])
     final = frames[-1]
+    hydro = hydro_history(N, phi, alpha, round(float(final.tau), 6))
     figures = {
         "fig3_snapshot": plot_snapshot(final),
-        "fig4_shear_profile": plot_shear_profile(final, N, phi, alpha),
-        "fig5_energy_temperature": plot_energy_temperature(timeseries, frames, N, phi, alpha),
-        "fig7_density_temperature": plot_density_temperature(final, phi, alpha),
+        "fig4_shear_profile": plot_shear_profile(final, N, phi, alpha, hydro=hydro),
+        "fig5_energy_temperature": plot_energy_temperature(timeseries, frames, N, phi, alpha,
+                                                           hydro=hydro),
+        "fig7_density_temperature": plot_density_temperature(final, phi, alpha, hydro=hydro),
         "haff": plot_haff(timeseries, phi, alpha),
         "shear_growth": plot_shear_growth(frames, phi, alpha),
     }
