@@ -1,24 +1,14 @@
-"""Velocity rescaling bookkeeping: the cumulative factor λ = v_sim/v_real and the real time.
+"""The velocity rescaling as the driver sets it up: the rules, the run's stop rules, and the
+settings -> fix ihs/rescale variables of lammps_inputs/in.cooling_gas.
 
-Hard disks have no energy scale, so multiplying every velocity by s changes nothing but the time
-scale. The driver keeps the simulation's collision rate (or energy) near its reference value and
-records λ. Real quantities: v = v_sim/λ, E = E_sim/λ², dt = λ·dt_sim; τ is unaffected.
+The rescaling itself (λ = v_sim/v_real, real time, τ, the dissipated energy with compensated
+sums, the collision-rate model and the factor of each rule) runs inside LAMMPS, in the plugin's
+fix ihs/rescale; its formulas live in one place, plugins/rescale_kernels.h. Real quantities:
+v = v_sim/λ, E = E_sim/λ², dt = λ·dt_sim; τ is unaffected.
 
-λ grows by ~1e5 over a run and there may be 1e6+ chunks, so everything is carried in a form that
-does not lose digits: log λ and the real time are compensated (Neumaier) sums, real energies are
-formed as exp(log E_sim − 2 log λ) so they stay finite far below T ~ 1e-20.
-
-Rescaling rules (the factor s applied at a chunk end):
-* "omega"  (default): s = ω_ref / ω̂_sim, ω̂_sim = ĉ·sqrt(E_sim) the current collision rate,
-  ĉ the measured ratio ω_sim/sqrt(E_sim) smoothed over `smoothing_tau` collisions per particle
-  (CollisionRateModel). Keeps the contact fraction κ = t_c·ω_sim, the accuracy parameter,
-  constant in every state, including the late shear state where the flow carries most of
-  the energy.
-* "energy": s = sqrt(T_ref / E_sim) with E_sim the kinetic energy per particle (flow included).
-  Exact and noise free, but in the shear state E ≈ 4 T̄, so it halves ω_sim and κ there.
-* "none": s = 1 (for tests: the unrescaled soft-disk run).
-Any s leaves the hard-disk trajectory unchanged, so the noise of the "omega" rule costs no
-accuracy; it only makes κ fluctuate by a few per cent.
+Rules (`RunSettings.rescale`): "omega" (default) holds the measured collision rate, so the
+contact fraction κ = t_c·ω_sim is constant in every state; "energy" holds the kinetic energy
+(in the shear state E ≈ 4 T̄, so it halves κ there); "none" does not rescale (tests).
 """
 
 from __future__ import annotations
@@ -27,171 +17,42 @@ import math
 
 RESCALE_RULES = ("omega", "energy", "none")
 
+# The realised-κ summary skips the start (few collisions, noisy).
+KAPPA_MEAN_FROM_TAU = 1.0
+# A gas whose collisions per unit sqrt(E)·time (smoothed over ~2 collisions per particle) fell
+# below 1/100 of the Maxwell gas's has stopped colliding: its energy sits in a flow that
+# carries no collisions. Going on would cost steps without bound; the run ends there and says
+# why. (The shear state lowers the ratio by ~2.5 only. The N = 100 "stalls" once seen after
+# τ ≈ 750 were the total momentum's round-off growing against v̄0, removed at each rescale now;
+# the guard stays for gases that do stop colliding.)
+STALL_RATIO = 0.01
 
-class CompensatedSum:
-    """Neumaier-compensated running sum (error O(ε) independent of the number of terms)."""
-
-    __slots__ = ("total", "compensation")
-
-    def __init__(self, total: float = 0.0, compensation: float = 0.0):
-        self.total = float(total)
-        self.compensation = float(compensation)
-
-    def add(self, value: float) -> None:
-        t = self.total + value
-        if abs(self.total) >= abs(value):
-            self.compensation += (self.total - t) + value
-        else:
-            self.compensation += (value - t) + self.total
-        self.total = t
-
-    @property
-    def value(self) -> float:
-        return self.total + self.compensation
-
-    def state(self) -> list:
-        return [self.total, self.compensation]
-
-    @classmethod
-    def from_state(cls, state) -> "CompensatedSum":
-        return cls(*state)
+# fix ihs/rescale's global vector f_rescale[1..] (plugins/fix_ihs_rescale.h, in that order)
+FIX_VECTOR = ("tau", "t", "lambda", "log_lambda", "collisions", "dissipated", "E", "kappa",
+              "kappa_realised_mean", "chunks", "finished", "rows", "E_sim", "rate_ratio",
+              "dump_index", "record_index")
+# its rows, one per chunk end (f_rescale[i][j])
+FIX_COLUMNS = ("step", "t", "collisions", "omega", "E", "log_lambda", "kappa", "dissipated")
+# f_rescale[11]: why the run ended
+FINISHED = {0: None, 1: "tau_end", 2: "stalled", 3: "t_end", 4: "E_end"}
 
 
-class RescalingState:
-    """Cumulative log λ, real time t and real dissipated energy per particle.
-
-    advance(n_steps, dt_sim, dissipated_sim, N) accounts for one chunk at constant λ;
-    rescale(s) records a uniform velocity factor s (v_sim -> s·v_sim, so λ -> s·λ).
-    """
-
-    def __init__(self):
-        self._log_lambda = CompensatedSum()
-        self._time = CompensatedSum()
-        self._dissipated = CompensatedSum()
-
-    @property
-    def log_lambda(self) -> float:
-        return self._log_lambda.value
-
-    @property
-    def lambda_(self) -> float:
-        """λ = v_sim / v_real (overflows only past 1e308, i.e. T_real ~ 1e-616)."""
-        return math.exp(self.log_lambda)
-
-    @property
-    def time(self) -> float:
-        """Real time t = Σ λ·Δt_sim."""
-        return self._time.value
-
-    @property
-    def dissipated(self) -> float:
-        """Cumulative real energy per particle lost to the dashpots."""
-        return self._dissipated.value
-
-    def advance(self, n_steps: int, dt_sim: float, dissipated_sim: float, N: int) -> None:
-        log_lam = self.log_lambda
-        self._time.add(math.exp(log_lam) * (n_steps * dt_sim))
-        # an energy drop can be slightly negative (α = 1: velocity Verlet's bounded spring-energy
-        # oscillation, and the rescaling's change of the spring energy in contacts): kept with
-        # its sign, in log space for its magnitude (λ grows by ~1e5 over a run)
-        if dissipated_sim != 0.0:
-            magnitude = math.exp(math.log(abs(dissipated_sim) / N) - 2.0 * log_lam)
-            self._dissipated.add(math.copysign(magnitude, dissipated_sim))
-
-    def rescale(self, s: float) -> None:
-        if not (s > 0.0 and math.isfinite(s)):
-            raise ValueError(f"rescaling factor s must be finite and > 0, got {s!r}")
-        self._log_lambda.add(math.log(s))
-
-    def real_energy(self, energy_sim: float) -> float:
-        """E_real = E_sim / λ², formed in log space."""
-        if energy_sim <= 0.0:
-            return 0.0
-        return math.exp(math.log(energy_sim) - 2.0 * self.log_lambda)
-
-    def real_velocity_factor(self) -> float:
-        """1/λ: multiply a simulation velocity by this to get the real one."""
-        return math.exp(-self.log_lambda)
-
-    def real_duration(self, dt_sim: float) -> float:
-        return math.exp(self.log_lambda) * dt_sim
-
-    def state(self) -> dict:
-        return {"log_lambda": self._log_lambda.state(), "time": self._time.state(),
-                "dissipated": self._dissipated.state()}
-
-    @classmethod
-    def from_state(cls, state: dict) -> "RescalingState":
-        new = cls()
-        new._log_lambda = CompensatedSum.from_state(state["log_lambda"])
-        new._time = CompensatedSum.from_state(state["time"])
-        new._dissipated = CompensatedSum.from_state(state["dissipated"])
-        return new
+def _number(x) -> str:
+    return "none" if x is None else repr(float(x))
 
 
-class CollisionRateModel:
-    """The simulation collision rate as ω_sim = c·sqrt(E_sim), with c measured and smoothed.
-
-    c = ω/sqrt(E) is invariant under rescaling and does not change as the gas cools; it drifts
-    only as the state changes (e.g. when the shear flow takes up energy, ω/sqrt(E) halves).
-    Smoothing c rather than ω therefore has no lag bias from the cooling: a smoothed ω lags by
-    γ0·smoothing_tau (13% at α = 0.85, smoothing over 2 collisions), a smoothed c does not.
-
-    c is a ratio of exponentially forgotten sums, c = Σ Δτ / Σ sqrt(E)·Δt_sim, forgetting over
-    `smoothing_tau` of *expected* collisions per particle. (Weighting each chunk's rate by its
-    observed Δτ would bias c upwards when chunks hold only a few collisions.) The prior is
-    `ratio` with the weight of smoothing_tau collisions per particle.
-    """
-
-    def __init__(self, ratio: float, smoothing_tau: float, sums=None):
-        if not ratio > 0.0:
-            raise ValueError(f"ratio must be > 0 (omega / sqrt(E)), got {ratio!r}")
-        if not smoothing_tau > 0.0:
-            raise ValueError(f"smoothing_tau must be > 0 (collisions per particle), "
-                             f"got {smoothing_tau!r}")
-        self.smoothing_tau = float(smoothing_tau)
-        if sums is None:
-            sums = (self.smoothing_tau, self.smoothing_tau / ratio)
-        self.collision_sum, self.exposure_sum = (float(x) for x in sums)
-
-    @property
-    def ratio(self) -> float:
-        return self.collision_sum / self.exposure_sum
-
-    def update(self, dtau: float, dt_sim: float, energy_start: float, energy_end: float) -> None:
-        """Add one chunk (no rescaling inside it): Δτ collisions per particle in Δt_sim."""
-        if dt_sim <= 0.0:
-            return
-        # mean of sqrt(E) over the chunk, for E decaying exponentially across it
-        exposure = 0.5 * (math.sqrt(energy_start) + math.sqrt(energy_end)) * dt_sim
-        forget = math.exp(-self.ratio * exposure / self.smoothing_tau)
-        self.collision_sum = self.collision_sum * forget + dtau
-        self.exposure_sum = self.exposure_sum * forget + exposure
-
-    def omega(self, energy_sim: float) -> float:
-        """Predicted current collision rate (per unit sim time)."""
-        return self.ratio * math.sqrt(energy_sim)
-
-    def state(self) -> list:
-        return [self.collision_sum, self.exposure_sum]
-
-
-# The omega rule keeps the collision rate, so when nearly all the energy sits in a collective
-# flow that hardly collides (a late, strongly sheared small system), it would inflate the sim
-# velocities without bound until atoms jump across the box ("Lost atoms", seen at N = 100,
-# tau ~ 800). The sim energy is capped here instead: the realised kappa then falls below the
-# set one, which the time series shows.
-MAX_ENERGY_OVER_T_REF = 50.0
-
-
-def rescaling_factor(rule: str, *, omega_ref: float, T_ref: float, omega_sim: float,
-                     energy_sim: float) -> float:
-    """The factor s for the chosen rule (see the module docstring); omega_sim is the predicted
-    current collision rate of the simulation."""
-    if rule == "omega":
-        return min(omega_ref / omega_sim, math.sqrt(MAX_ENERGY_OVER_T_REF * T_ref / energy_sim))
-    if rule == "energy":
-        return math.sqrt(T_ref / energy_sim)
-    if rule == "none":
-        return 1.0
-    raise ValueError(f"rescale rule must be one of {RESCALE_RULES}, got {rule!r}")
+def fix_variables(settings) -> dict:
+    """The -var values of in.cooling_gas that set up fix ihs/rescale for `settings` (a
+    driver.settings.RunSettings)."""
+    s = settings
+    dumps = " ".join([str(len(s.dump_tau))] + [repr(float(x)) for x in s.dump_tau])
+    return {"rule": s.rescale, "omega_ref": _number(s.omega_ref), "T_ref": _number(s.T_ref),
+            # the gas starts at T0: Enskog's rate there is the first estimate of the measured one
+            "rate0": _number(s.omega0 / math.sqrt(s.T0)),
+            "smoothing_tau": _number(s.smoothing_tau),
+            "record_first": _number(s.record_tau_first),
+            "records_per_decade": str(int(s.records_per_decade)),
+            "record_spacing": _number(s.chunk_tau),
+            "tau_end": _number(s.tau_end), "t_end": _number(s.t_end), "E_end": _number(s.E_end),
+            "stall_ratio": _number(STALL_RATIO), "kappa_from_tau": _number(KAPPA_MEAN_FROM_TAU),
+            "dump_tau": dumps}

@@ -1,19 +1,22 @@
-"""The chunked run loop of the freely cooling gas: run, measure, record, dump, rescale, checkpoint.
+"""The run of the freely cooling gas: LAMMPS from stop to stop, then record, dump, checkpoint.
 
     run = CoolingRun(settings, out="results/ref_N400").compute()
     run.status            # "complete", "interrupted" (stop_after_chunks) or "already complete"
 
-Each chunk runs the number of steps predicted (from the smoothed collision rate) to reach the
-next target in τ: the next record, the next dump or tau_end (or t_end in real time). Every chunk
-end writes one row of timeseries.csv, the dumps that are due, then rescales all velocities by the
-factor of the rescaling rule. Files (ARCHITECTURE.md): run.json, timeseries.csv,
-dumps/frames.csv, dumps/tau_<tau:08.2f>.dump (named by the target τ; the realised τ is in
-frames.csv), checkpoint/. Only rank 0 writes Python-side files.
+The clocks and the rescaling run inside LAMMPS (fix ihs/rescale, plugins/): each chunk runs the
+steps predicted (from the smoothed collision rate) to reach the next target in τ (the next
+record, the next dump or tau_end, or t_end in real time); every chunk end records one row and
+rescales all velocities by the factor of the rescaling rule. The fix ends a LAMMPS run at each
+dump τ, at the end, at the chunk end of a checkpoint and when a progress line is due; the driver
+then writes the rows to timeseries.csv, the dumps, the checkpoint and the progress line. Files
+(ARCHITECTURE.md): run.json, timeseries.csv, dumps/frames.csv, dumps/tau_<tau:08.2f>.dump (named
+by the target τ; the realised τ is in frames.csv), checkpoint/. Only rank 0 writes Python-side
+files.
 
-Resuming: the same command finds RUN/checkpoint/state.json, reads the restart file, truncates the
-tables to their length at that checkpoint and continues; on the same rank count the files end
-bitwise identical to an uninterrupted run (the same write_restart calls happen in both paths,
-atoms are never sorted, and the pair style's counters are re-based after the set-up).
+Resuming: the same command finds RUN/checkpoint/state.json, reads the restart file (which holds
+the fix's clocks), truncates the tables to their length at that checkpoint and continues; on the
+same rank count the files end bitwise identical to an uninterrupted run (both paths make the
+same write_restart calls and set-ups at the same steps, and atoms are never sorted).
 The checkpoint is verified before LAMMPS reads it, and its recorded settings (with run.json's,
 when there is one) must be this command's (driver/checkpoint.py).
 
@@ -38,26 +41,17 @@ from driver.checkpoint import STATE_FILE, Checkpoint, read_json, write_json_atom
 from driver.plugin import PLUGIN_CHANGED
 from driver.rank0 import on_rank0
 from driver.run_lock import LOCK_FILE, RunLock
-from driver.rescaling import CollisionRateModel, CompensatedSum, RescalingState, \
-    rescaling_factor
+from driver.rescaling import FINISHED, FIX_COLUMNS, KAPPA_MEAN_FROM_TAU, STALL_RATIO
 from driver.settings import RunSettings
 
 TIMESERIES_COLUMNS = ("step", "t_sim", "t", "tau", "omega", "E", "lambda", "kappa",
                       "collisions", "dissipated")
 FRAME_COLUMNS = ("file", "step", "tau", "t", "lambda", "E")
-KAPPA_MEAN_FROM_TAU = 1.0     # the realised-κ summary skips the start (few collisions, noisy)
 # The rescaling holds the measured collision rate, but its estimate starts from Enskog's, which
 # is off in a dense gas: the realised κ is 1.6x the set one over τ 1–3 at φ = 0.75 and settles
 # within ~10 τ (1.0 over τ 10–20). A run whose mean is this far off did not get the accuracy
 # asked for (in practice: a short run of a dense gas).
 KAPPA_REALISED_WARN = 0.2
-# A gas whose collisions per unit sqrt(E)·time (smoothed over ~2 collisions per particle) fell
-# below 1/100 of the Maxwell gas's has stopped colliding: its energy sits in a flow that
-# carries no collisions. Going on would cost steps without bound; the run ends there and says
-# why. (The shear state lowers the ratio by ~2.5 only. The N = 100 "stalls" once seen after
-# τ ≈ 750 were the total momentum's round-off growing against v̄0, removed at each rescale now
-# (scene.scale_velocities); the guard stays for gases that do stop colliding.)
-STALL_RATIO = 0.01
 
 
 class RunRefused(ValueError):
@@ -214,9 +208,18 @@ class CoolingRun:
             self.scene.close()
         return self
 
+    # the fix's values (driver.rescaling.FIX_VECTOR), read after each LAMMPS run
     @property
     def tau(self) -> float:
-        return 2.0 * self.collisions / self.settings.N
+        return self.values["tau"]
+
+    @property
+    def chunk(self) -> int:
+        return int(self.values["chunks"])
+
+    @property
+    def energy(self) -> float:
+        return self.values["E"]
 
     # --- set-up -------------------------------------------------------------------------------
     def _check_existing(self) -> dict | None:
@@ -314,38 +317,18 @@ class CoolingRun:
         self.comm.Barrier()
 
     def _start_fresh(self) -> None:
-        s = self.settings
-        self.chunk = 0
-        self.collisions = 0
-        self.rescaling = RescalingState()
-        # the gas starts at T0; Enskog's rate there is the first estimate of the measured one
-        self.rate_model = CollisionRateModel(s.omega0 / math.sqrt(s.T0), s.smoothing_tau)
-        self.record_index = 1
+        # the fix started its clocks at the set-up: E_sim of the initial state, λ = 1
+        self.values = self.scene.fix_values()
         self.dump_index = 0
-        # realised κ summary: t_c Σ Δτ / Σ Δt_sim (a ratio of sums: unbiased for short chunks)
-        self.kappa_tau = CompensatedSum()
-        self.kappa_time = CompensatedSum()
         self.last_checkpoint_chunk = -1
         self._open_tables(truncate_to=None)
-        self.energy_sim = self.scene.kinetic_energy()
-        self.energy = self.rescaling.real_energy(self.energy_sim)
-        self._write_row(step=0, omega=math.nan, kappa=math.nan)
+        v = self.values
+        self._write_row((0, 0.0, 0.0, math.nan, v["E"], v["log_lambda"], math.nan, 0.0))
         self._write_due_dumps()
         self._save_checkpoint()
 
     def _resume(self, state: dict) -> None:
-        self.chunk = int(state["chunk"])
-        self.collisions = int(state["collisions"])
-        self.rescaling = RescalingState.from_state(state["rescaling"])
-        self.rate_model = CollisionRateModel(1.0, self.settings.smoothing_tau,
-                                             sums=state["rate_sums"])
-        self.energy_sim = float(state["energy_sim"])
-        self.record_index = int(state["record_index"])
         self.dump_index = int(state["dump_index"])
-        self.kappa_tau = CompensatedSum.from_state(state["kappa_tau"])
-        self.kappa_time = CompensatedSum.from_state(state["kappa_time"])
-        self.energy = float(state["energy"])
-        self.last_checkpoint_chunk = self.chunk
         if self.scene.step != int(state["step"]):
             raise RuntimeError(f"restart file is at step {self.scene.step}, driver state at "
                                f"{state['step']}: the checkpoint is inconsistent")
@@ -353,31 +336,37 @@ class CoolingRun:
             self._say(f"warning: resuming on {self.comm.Get_size()} ranks a run checkpointed on "
                       f"{state['ranks']}: results will not be bitwise those of one session")
         self._open_tables(truncate_to=(state["timeseries_bytes"], state["frames_bytes"]))
-        self._setup_and_rebase()
-
-    def _setup_and_rebase(self) -> None:
-        # A new pair style counts the contacts of its first force evaluation even at a step
-        # already counted before the checkpoint; take the counter after that set-up as zero.
         self.scene.setup()
-        self._counters_base = self.scene.counters()[0]
-        self._spring_base = self.scene.spring_energy()
+        self.values = self.scene.fix_values()
+        if self.chunk != int(state["chunk"]):
+            raise RuntimeError(f"restart file is at chunk {self.chunk}, driver state at "
+                               f"{state['chunk']}: the checkpoint is inconsistent")
+        self.last_checkpoint_chunk = self.chunk
 
     # --- the loop -----------------------------------------------------------------------------
     def _loop(self, wall0: float) -> None:
         s = self.settings
         self._progress_wall = time.perf_counter()
         self._session = (time.perf_counter(), self.tau)
-        chunks_this_session = 0
+        first_chunk = self.chunk
         while not self._finished():
-            self._run_chunk()
-            chunks_this_session += 1
-            if self.chunk % s.checkpoint_every == 0:
+            halt = (self.chunk // s.checkpoint_every + 1) * s.checkpoint_every
+            if self.stop_after_chunks is not None:
+                halt = min(halt, first_chunk + self.stop_after_chunks)
+            self.scene.run_to_stop(halt_chunk=halt, halt_seconds=max(
+                0.0, self.progress_seconds - (time.perf_counter() - self._progress_wall)))
+            self.values = self.scene.fix_values()
+            for row in self.scene.take_rows():
+                self._write_row(row)
+            self._write_due_dumps()
+            if self.chunk % s.checkpoint_every == 0 and self.last_checkpoint_chunk != self.chunk:
                 self._save_checkpoint()
             self._progress()
-            if self.stop_after_chunks is not None and chunks_this_session >= self.stop_after_chunks:
+            if (self.stop_after_chunks is not None
+                    and self.chunk - first_chunk >= self.stop_after_chunks):
                 self._flush_tables()
                 self.status = "interrupted"
-                self._say(f"{self.out}: stopped after {chunks_this_session} chunks "
+                self._say(f"{self.out}: stopped after {self.chunk - first_chunk} chunks "
                           f"(stop_after_chunks), tau = {self.tau:.4g}")
                 return
         if self.last_checkpoint_chunk != self.chunk:
@@ -385,19 +374,19 @@ class CoolingRun:
         self._flush_tables()
         self.status = "complete"
         wall = time.perf_counter() - wall0
-        kappa_mean = (s.contact_time * self.kappa_tau.value / self.kappa_time.value
-                      if self.kappa_time.value > 0 else math.nan)
-        summary = {"tau_reached": self.tau, "t_reached": self.rescaling.time,
-                   "E_reached": self.energy, "lambda_reached": self.rescaling.lambda_,
+        v = self.values
+        kappa_mean = v["kappa_realised_mean"]
+        summary = {"tau_reached": self.tau, "t_reached": v["t"],
+                   "E_reached": self.energy, "lambda_reached": v["lambda"],
                    "steps": self.scene.step, "chunks": self.chunk,
                    "kappa_realised_mean": kappa_mean, "wall_seconds_last_session": wall,
-                   "stop_reason": getattr(self, "stop_reason", "reached the stop criterion")}
-        if hasattr(self, "stop_reason"):
-            self._say(f"{self.out}: {self.stop_reason}")
+                   "stop_reason": self._stop_reason()}
+        if FINISHED[int(v["finished"])] == "stalled":
+            self._say(f"{self.out}: {summary['stop_reason']}")
         self.scene.log(f"driver: complete at tau = {self.tau:.6g}, realised kappa "
                        f"(mean over tau > {KAPPA_MEAN_FROM_TAU}) = {kappa_mean:.6g}")
         self._write_run_json("complete", summary)
-        self._say(f"{self.out}: complete, tau = {self.tau:.6g}, t = {self.rescaling.time:.6g}, "
+        self._say(f"{self.out}: complete, tau = {self.tau:.6g}, t = {v['t']:.6g}, "
                   f"E = {self.energy:.4g}, realised kappa = {kappa_mean:.4g}, "
                   f"wall {wall:.1f} s")
         if abs(kappa_mean / s.kappa - 1.0) > KAPPA_REALISED_WARN:
@@ -408,96 +397,23 @@ class CoolingRun:
                       f"asked for")
 
     def _finished(self) -> bool:
-        s = self.settings
-        if s.tau_end is not None and self.tau >= s.tau_end - self._tolerance:
-            return True
-        if self.rate_model.ratio < STALL_RATIO * s.omega0 / math.sqrt(s.T0):
-            self.stop_reason = (f"stalled at tau = {self.tau:.6g}: the gas stopped colliding "
-                                f"(omega/sqrt(E) fell below {STALL_RATIO:g} of its initial value; "
-                                f"the energy is in a collision-free flow)")
-            return True
-        if s.t_end is not None and self.rescaling.time >= s.t_end:
-            return True
-        return s.E_end is not None and self.energy <= s.E_end
+        """fix ihs/rescale decided (tau_end, t_end, E_end, or the stall rule below)."""
+        return FINISHED[int(self.values["finished"])] is not None
+
+    def _stop_reason(self) -> str:
+        # the stall rule (in the fix, with STALL_RATIO from driver/rescaling.py): the gas's
+        # omega/sqrt(E), smoothed over ~2 collisions per particle, fell below STALL_RATIO of
+        # Enskog's at T0
+        if FINISHED[int(self.values["finished"])] == "stalled":
+            return (f"stalled at tau = {self.tau:.6g}: the gas stopped colliding "
+                    f"(omega/sqrt(E) fell below {STALL_RATIO:g} of its initial value; "
+                    f"the energy is in a collision-free flow)")
+        return "reached the stop criterion"
 
     @property
     def _tolerance(self) -> float:
         # τ moves in steps of 2/N: a target is reached within half a collision's worth
         return 1.0 / self.settings.N
-
-    def _next_target_tau(self) -> tuple[float, bool]:
-        """The next τ to stop at, and whether it must be met closely (a dump or the end) or
-        only approximately (a record)."""
-        s = self.settings
-        target, exact = s.record_tau(self.record_index), False
-        if self.dump_index < len(s.dump_tau) and s.dump_tau[self.dump_index] <= target:
-            target, exact = s.dump_tau[self.dump_index], True
-        if s.tau_end is not None and s.tau_end <= target:
-            target, exact = s.tau_end, True
-        return target, exact
-
-    def _record_reached(self, index: int) -> bool:
-        """A record is a row, not a dump: the chunk that ends within half a record spacing of
-        it has made it (without this, every undershoot - half the chunks, the collision count
-        fluctuates - cost a chunk of a few steps, each with its set-up and Python overhead)."""
-        target = self.settings.record_tau(index)
-        spacing = target - (self.settings.record_tau(index - 1) if index > 1 else 0.0)
-        return target <= self.tau + max(self._tolerance, 0.5 * spacing)
-
-    def _steps_for_next_chunk(self) -> int:
-        s = self.settings
-        target, exact = self._next_target_tau()
-        dtau = max(target - self.tau, self._tolerance)
-        expected = 0.5 * s.N * dtau          # collisions to go
-        if exact and expected > 2.0:
-            # the count fluctuates by ~sqrt(expected): stop two of those short, then close in;
-            # but aim at least half-way (a few collisions from the target, two sqrt(expected)
-            # exceed the distance, and the close-in crawled one step per chunk)
-            dtau = max(dtau - 2.0 * math.sqrt(expected) * 2.0 / s.N, 0.5 * dtau)
-        n = max(1, round(dtau / (self.rate_model.omega(self.energy_sim) * s.dt)))
-        if s.t_end is not None:
-            remaining = (s.t_end - self.rescaling.time) / self.rescaling.real_duration(s.dt)
-            n = max(1, min(n, math.ceil(remaining)))
-        return int(n)
-
-    def _run_chunk(self) -> None:
-        s = self.settings
-        n = self._steps_for_next_chunk()
-        lam = self.rescaling.lambda_
-        self.scene.run(n)
-        onsets, _, _ = self.scene.counters()
-        new_collisions = int(round(onsets - self._counters_base))
-        self._counters_base = onsets
-        self.collisions += new_collisions
-        energy_sim = self.scene.kinetic_energy()
-        spring = self.scene.spring_energy()
-        # what the dashpots took in this chunk: the drop of kinetic + spring energy (exact up to
-        # velocity Verlet's bounded spring-energy error; the plugin's own tally is a midpoint
-        # rule, 7% high at 5 steps per contact)
-        lost_sim = s.N * (self.energy_sim - energy_sim) + (self._spring_base - spring)
-        self._spring_base = spring
-        self.rescaling.advance(n, s.dt, lost_sim, s.N)
-        dtau = 2.0 * new_collisions / s.N
-        dt_sim = n * s.dt
-        self.rate_model.update(dtau, dt_sim, self.energy_sim, energy_sim)
-        self.energy = self.rescaling.real_energy(energy_sim)
-        kappa = s.contact_time * dtau / dt_sim
-        if self.tau > KAPPA_MEAN_FROM_TAU:
-            self.kappa_tau.add(dtau)
-            self.kappa_time.add(dt_sim)
-        self._write_row(step=self.scene.step, omega=dtau / (lam * dt_sim), kappa=kappa)
-        while self._record_reached(self.record_index):
-            self.record_index += 1
-        self._write_due_dumps()
-        factor = rescaling_factor(s.rescale, omega_ref=s.omega_ref, T_ref=s.T_ref,
-                                  omega_sim=self.rate_model.omega(energy_sim),
-                                  energy_sim=energy_sim)
-        if factor != 1.0:
-            self.scene.scale_velocities(factor)
-            self.rescaling.rescale(factor)
-        self.energy_sim = energy_sim * factor * factor
-        self.chunk += 1
-        self._last_kappa = kappa
 
     # --- outputs ------------------------------------------------------------------------------
     def _open_tables(self, truncate_to) -> None:
@@ -536,17 +452,22 @@ class CoolingRun:
         self._flush_tables()
         return tuple(f.tell() for f in self._tables)
 
-    def _write_row(self, step: int, omega: float, kappa: float) -> None:
+    def _write_row(self, row) -> None:
+        """One row of timeseries.csv from a row of the fix (driver.rescaling.FIX_COLUMNS)."""
         if not self.is_root:
             return
-        s, r = self.settings, self.rescaling
-        row = (str(step), _g(step * s.dt), _g(r.time), _g(self.tau), _g(omega), _g(self.energy),
-               _g(r.lambda_), _g(kappa), str(self.collisions), _g(r.dissipated))
-        self._tables[0].write(",".join(row) + "\n")
+        r = dict(zip(FIX_COLUMNS, row))
+        step, collisions = int(r["step"]), int(r["collisions"])
+        line = (str(step), _g(step * self.settings.dt), _g(r["t"]),
+                _g(2.0 * collisions / self.settings.N), _g(r["omega"]), _g(r["E"]),
+                _g(math.exp(r["log_lambda"])), _g(r["kappa"]), str(collisions),
+                _g(r["dissipated"]))
+        self._tables[0].write(",".join(line) + "\n")
 
     def _write_due_dumps(self) -> None:
+        # the fix ended the run at the chunk end that reached the dump's τ (its dump index)
         dumps = self.settings.dump_tau
-        while self.dump_index < len(dumps) and self.tau >= dumps[self.dump_index] - self._tolerance:
+        while self.dump_index < int(self.values["dump_index"]):
             self._write_dump(dumps[self.dump_index])
             self.dump_index += 1
 
@@ -554,8 +475,9 @@ class CoolingRun:
         x, v = self.scene.gather()       # collective
         if not self.is_root:
             return
-        s, r = self.settings, self.rescaling
-        v = v * r.real_velocity_factor()
+        s, values = self.settings, self.values
+        # the velocities as rescaled at that chunk end, with the λ they were rescaled to
+        v = v * math.exp(-values["log_lambda"])
         name = dump_name(target_tau)
         path = self.out / "dumps" / name
         tmp = path.with_name(name + ".tmp")
@@ -568,28 +490,24 @@ class CoolingRun:
             data = np.column_stack([ids, np.ones(s.N), x, v])
             np.savetxt(f, data, fmt=["%d", "%d"] + ["%.17g"] * 6)
         os.replace(tmp, path)
-        row = (name, str(self.scene.step), _g(self.tau), _g(r.time), _g(r.lambda_),
-               _g(self.energy))
+        row = (name, str(self.scene.step), _g(self.tau), _g(values["t"]),
+               _g(values["lambda"]), _g(self.energy))
         self._tables[1].write(",".join(row) + "\n")
 
     def _state(self) -> dict:
         sizes = self._table_sizes()
         sizes = self.comm.bcast(sizes, root=0)
-        return {"chunk": self.chunk, "step": self.scene.step, "collisions": self.collisions,
-                "rescaling": self.rescaling.state(), "rate_sums": self.rate_model.state(),
-                "energy_sim": self.energy_sim,
-                "record_index": self.record_index, "dump_index": self.dump_index,
-                "kappa_tau": self.kappa_tau.state(), "kappa_time": self.kappa_time.state(),
-                "energy": self.energy, "timeseries_bytes": sizes[0], "frames_bytes": sizes[1],
-                "ranks": self.comm.Get_size(), "tau": self.tau, "t": self.rescaling.time}
+        # the clocks are the fix's, in the restart file; these are the driver's own
+        return {"chunk": self.chunk, "step": self.scene.step, "dump_index": self.dump_index,
+                "timeseries_bytes": sizes[0], "frames_bytes": sizes[1],
+                "ranks": self.comm.Get_size(), "tau": self.tau, "t": self.values["t"]}
 
     def _save_checkpoint(self) -> None:
         self.checkpoint.save(self.scene, self._state())
         self.last_checkpoint_chunk = self.chunk
-        # Leave LAMMPS as a resumed run finds it: a new pair style, counters re-based after a
-        # set-up. Per-chunk differences of the cumulative dashpot loss then round the same way.
-        self.scene.renew_pair_style()
-        self._setup_and_rebase()
+        # Leave LAMMPS as a resumed run finds it: forces of a set-up at this step (the fix
+        # takes its bases there), as after read_restart
+        self.scene.setup()
 
     def _read_contact(self) -> None:
         """The spring and dashpot the plugin integrates and the mean restitution (and scatter)
@@ -622,15 +540,14 @@ class CoolingRun:
         if not self.comm.bcast(now - self._progress_wall >= self.progress_seconds, root=0):
             return
         self._progress_wall = now
-        s, r = self.settings, self.rescaling
+        s, v = self.settings, self.values
         wall0, tau0 = self._session
         rate = (self.tau - tau0) / max(now - wall0, 1e-9)
         eta = ""
         if s.tau_end is not None and rate > 0:
             eta = f", ETA {(s.tau_end - self.tau) / rate:.0f} s"
-        kappa = getattr(self, "_last_kappa", math.nan)
-        line = (f"tau {self.tau:.2f}, t {r.time:.4g}, E_real {self.energy:.3e}, "
-                f"lambda {r.lambda_:.4g}, kappa {kappa:.4f} (set {s.kappa}), "
+        line = (f"tau {self.tau:.2f}, t {v['t']:.4g}, E_real {self.energy:.3e}, "
+                f"lambda {v['lambda']:.4g}, kappa {v['kappa']:.4f} (set {s.kappa}), "
                 f"step {self.scene.step}{eta}")
         self.scene.log(f"driver: {line}")
         self._say(f"[driver] {line}")

@@ -1,9 +1,11 @@
 """The freely cooling scene in LAMMPS: lammps_inputs/in.cooling_gas plus the disks from Python.
 
 `CoolingGasScene` owns one LAMMPS instance (on every rank of `comm`) and offers what the run loop
-needs: run n steps, read the pair style's counters, measure and rescale the (sim) velocities,
-gather the particles for a dump, write a restart file. Every method is collective: call it on
-all ranks.
+needs: run to the next stop of fix ihs/rescale (which holds the clocks and rescales the
+velocities inside the run), read the fix's values and its rows, gather the particles for a dump,
+write a restart file. With rescale=False it is the bare soft-disk gas (run n steps, the pair
+style's counters, the kinetic and spring energy: scripts/plugin_check.py). Every method is
+collective: call it on all ranks.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import numpy as np
 
 from driver.initial_state import InitialState
 from driver.rank0 import on_rank0
+from driver.rescaling import FIX_COLUMNS, FIX_VECTOR, fix_variables
 from driver.settings import RunSettings
 
 SCRIPT = Path(__file__).resolve().parent.parent / "lammps_inputs" / "in.cooling_gas"
@@ -34,11 +37,14 @@ class CoolingGasScene:
 
     restart=None builds a new state (InitialState from the seed, made on rank 0 and broadcast);
     otherwise the state is read from the restart file. The LAMMPS log goes to `log_path`
-    (appended to when resuming).
+    (appended to when resuming). rescale=False leaves out fix ihs/rescale.
     """
 
+    # a run's span: more steps than any stop is apart (the fix ends the run at its stops)
+    SPAN_STEPS = 1_000_000_000
+
     def __init__(self, settings: RunSettings, log_path: Path, comm, restart: Path | None = None,
-                 plugin: Path | None = None):
+                 plugin: Path | None = None, rescale: bool = True):
         from mpi4py import MPI  # noqa: F401  (must precede the lammps import: libmpi)
         from lammps import lammps
 
@@ -49,10 +55,14 @@ class CoolingGasScene:
             "plugin": str(plugin), "L": _lammps_number(settings.box_length),
             "alpha": _lammps_number(settings.alpha), "tc": _lammps_number(settings.contact_time),
             "sigma": _lammps_number(settings.diameter), "dt": _lammps_number(settings.dt),
-            "skin": _lammps_number(settings.skin), "resume": "0" if restart is None else "1",
-            "restart": str(restart) if restart is not None else "none",
+            "skin": _lammps_number(settings.skin),
+            "start": "python" if restart is None else "restart",
+            "restart": str(restart) if restart is not None else "none", "data": "none",
             "calibrate": "yes" if settings.calibrate else "no",
+            "rescale": "yes" if rescale else "no", "go": "no",
+            **fix_variables(settings),
         }
+        self.rescale = rescale
         cmdargs = ["-screen", "none", "-nocite"]
         cmdargs += ["-log", "none"] if restart is not None else ["-log", str(log_path)]
         for name, value in variables.items():
@@ -87,28 +97,46 @@ class CoolingGasScene:
 
     # --- running ------------------------------------------------------------------------------
     def run(self, n_steps: int) -> None:
-        # "pre no": the chunk continues from the forces of the last step, as one long run would
+        # "pre no": the run continues from the forces of the last step, as one long run would
         # (split runs are then bitwise one run). A set-up ("pre yes") would recompute them with
         # the full-step velocity where velocity Verlet uses the half-step one: a 15% error in the
-        # dashpot force at n_c = 10 for one step of each collision in progress at a chunk end
-        # (measured: 20 splits moved the velocities by 2e-3 in 200 steps). What "pre no" leaves
-        # is the rescaling's own: that one step's dashpot force is the unscaled one, off by s - 1
-        # (~2%). Ghost velocities follow at the step's forward communication. "post no": no timing.
+        # dashpot force at n_c = 10 for one step of each collision in progress (measured: 20
+        # splits moved the velocities by 2e-3 in 200 steps). "post no": no timing summary.
         self.lmp.command(f"run {int(n_steps)} pre no post no")
 
-    def renew_pair_style(self) -> None:
-        """Replace the pair style by a fresh instance (counters at zero), as reading a restart
-        file does; the lines are those of in.cooling_gas. Must be followed by setup(): chunks
-        run with "pre no", and only a set-up re-inits LAMMPS (compute pair finds the new
-        instance then)."""
-        self.lmp.commands_list([
-            "pair_style none",
-            "pair_style ihs/disk calibrate ${calibrate}",
-            "pair_coeff * * restitution ${alpha} contact_time ${tc} diameter ${sigma}",
-        ])
+    def run_to_stop(self, halt_chunk: int = 0, halt_seconds: float = -1.0) -> None:
+        """Run until fix ihs/rescale stops the run: at a dump tau, at the end, at the chunk end
+        that makes the chunk count halt_chunk (0: no such stop) or at the first chunk end
+        halt_seconds of wall time from now (< 0: none; rank 0's clock). A stop changes nothing
+        in the trajectory: the next run goes on with "pre no"."""
+        self.lmp.command(f"fix_modify rescale halt_chunk {int(halt_chunk)} "
+                         f"halt_wall {_lammps_number(halt_seconds)}")
+        self.run(self.SPAN_STEPS)
+
+    def fix_values(self) -> dict:
+        """The fix's global vector by name (driver.rescaling.FIX_VECTOR), the same on every rank."""
+        from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
+        return {name: float(self.lmp.extract_fix("rescale", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, i))
+                for i, name in enumerate(FIX_VECTOR)}
+
+    def take_rows(self) -> np.ndarray:
+        """The rows the fix recorded (one per chunk end, columns driver.rescaling.FIX_COLUMNS)
+        since the last call, which forgets them."""
+        from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_ARRAY, LMP_TYPE_VECTOR
+        n = int(self.lmp.extract_fix("rescale", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR,
+                                     FIX_VECTOR.index("rows")))
+        rows = np.empty((n, len(FIX_COLUMNS)))
+        extract = self.lmp.extract_fix
+        for i in range(n):
+            for j in range(len(FIX_COLUMNS)):
+                rows[i, j] = extract("rescale", LMP_STYLE_GLOBAL, LMP_TYPE_ARRAY, i, j)
+        self.lmp.command("fix_modify rescale clear_rows yes")
+        return rows
 
     def setup(self) -> None:
-        """Force evaluation at the current step without moving (after creating or reading)."""
+        """Force evaluation at the current step without moving (after creating or reading, and
+        at every checkpoint: both paths of a run do it at the same steps). Fix ihs/rescale takes
+        the pair's counters here as its bases, so a set-up adds no collision."""
         self.lmp.command("run 0 pre yes post no")
 
     @property
@@ -130,7 +158,7 @@ class CoolingGasScene:
 
     def spring_energy(self) -> float:
         """Energy held in the springs of the contacts now (sim units, summed over ranks), as
-        LAMMPS tallied it at the last step of the run (thermo asks for it there)."""
+        LAMMPS tallied it at the last step of the run (thermo asks for it there; rescale=False)."""
         from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR
         return float(self.lmp.extract_compute("spring", LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR))
 
@@ -145,19 +173,6 @@ class CoolingGasScene:
         total = self.comm.allreduce(local)
         # one value for every rank (the same decisions everywhere)
         return self.comm.bcast(total / self.settings.N, root=0)
-
-    def scale_velocities(self, s: float) -> None:
-        """v -> s (v - v_cm) for every atom (local atoms on each rank; ghosts follow at the next
-        run). Hard disks conserve the total momentum, zero here, exactly; the integration keeps it
-        only to round-off, and that residue is a uniform flow that stays constant in real units
-        while the thermal speed falls by e^{-xτ}: left in place it grows to the thermal speed by
-        τ ≈ 600 at N = 100 (1e-16 → 2e-2 of v̄0, seen as a "stall"). Removing it at each rescale
-        keeps the IHS value. All disks have one mass (the gas has one type)."""
-        v = self._local_velocities()
-        local = np.sum(v[:, :2], axis=0)
-        total = self.comm.bcast(self.comm.allreduce(local), root=0)  # same numbers on every rank
-        v[:, :2] -= total / self.settings.N
-        v[:, :2] *= s
 
     def gather(self) -> tuple[np.ndarray, np.ndarray]:
         """(positions wrapped into [0, L), sim velocities), (N, 3) each, ordered by atom id."""

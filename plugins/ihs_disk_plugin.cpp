@@ -1,9 +1,10 @@
-// Plugin entry point: registers pair_style ihs/disk with LAMMPS ("plugin load ihsdiskplugin.so").
+// Plugin entry point: registers pair_style ihs/disk, fix nve/disk and fix ihs/rescale with LAMMPS ("plugin load ihsdiskplugin.so").
 //
 // The wheel ships no lammpsplugin.h, so the documented plugin ABI ("Writing plugins" in the
 // LAMMPS manual) is declared here.
 
 #include "lammps.h"
+#include "fix_ihs_rescale.h"
 #include "fix_nve_disk.h"
 #include "pair_ihs_disk.h"
 
@@ -33,6 +34,11 @@ static Pair *ihs_disk_creator(LAMMPS *lmp)
   return new PairIHSDisk(lmp);
 }
 
+static Fix *ihs_rescale_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixIHSRescale(lmp, argc, argv);
+}
+
 static Fix *nve_disk_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixNVEDisk(lmp, argc, argv);
@@ -56,5 +62,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "nve/disk";
   plugin.info = "nve/disk: 2D velocity Verlet for point masses with per-type masses v1.0";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &nve_disk_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "ihs/rescale";
+  plugin.info = "ihs/rescale: clocks and uniform velocity rescaling of the freely cooling gas v1.0";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &ihs_rescale_creator;
   (*register_plugin)(&plugin, lmp);
 }

@@ -149,7 +149,7 @@ void PairIHSDisk::eval(int eflag, int /*vflag*/)
   const int nlocal = atom->nlocal;
   const double dt = update->dt;
 
-  double collisions = 0.0, dissipated = 0.0, contacts = 0.0;
+  double collisions = 0.0, dissipated = 0.0, contacts = 0.0, spring = 0.0;
   double evdwl = 0.0;
 
   // At a set-up evaluation (not an integrated step) an overlap is either a collision in
@@ -241,7 +241,9 @@ void PairIHSDisk::eval(int eflag, int /*vflag*/)
       dissipated += weight * c * vn * vn * dt;
     }
 
-    if (eflag) evdwl = 0.5 * k * overlap * overlap;
+    const double energy = 0.5 * k * overlap * overlap;
+    spring += weight * energy;
+    if (eflag) evdwl = energy;
     if (evflag) ev_tally(i, j, nlocal, NEWTON_PAIR, evdwl, 0.0, fpair, delx, dely, delz);
   }
 
@@ -250,6 +252,7 @@ void PairIHSDisk::eval(int eflag, int /*vflag*/)
     pvector[DISSIPATED] += dissipated;
   }
   pvector[CONTACTS] = contacts;
+  pvector[SPRING] = spring;
 }
 
 /* ---------------------------------------------------------------------- */

@@ -29,8 +29,11 @@ class PairIHSDisk : public Pair {
   // force and spring energy of one pair (compute pair/local, pair_write); see the .cpp
   double single(int, int, int, int, double, double, double, double &) override;
 
-  // Index of each extra value in pvector (c_ID[1..3] of compute pair).
-  enum { COLLISIONS = 0, DISSIPATED = 1, CONTACTS = 2, NEXTRA = 3 };
+  // Index of each extra value in pvector (c_ID[1..4] of compute pair). COLLISIONS and DISSIPATED
+  // are cumulative on this rank since the style was made; CONTACTS and SPRING (the energy held
+  // in the springs of the contacts, always tallied: fix ihs/rescale needs it at steps without
+  // eflag) are those of the last force evaluation.
+  enum { COLLISIONS = 0, DISSIPATED = 1, CONTACTS = 2, SPRING = 3, NEXTRA = 4 };
   enum { BY_CONTACT_TIME = 0, BY_STIFFNESS = 1 };
 
  protected:

@@ -71,7 +71,9 @@ def gas_trajectory(plugin: Path) -> dict:
     from driver.settings import RunSettings
     settings = RunSettings(**GAS)
     with tempfile.TemporaryDirectory() as tmp:
-        scene = CoolingGasScene(settings, Path(tmp) / "log.lammps", MPI.COMM_SELF, plugin=plugin)
+        # the bare gas (no fix ihs/rescale): pair style and integrator alone
+        scene = CoolingGasScene(settings, Path(tmp) / "log.lammps", MPI.COMM_SELF, plugin=plugin,
+                                rescale=False)
         try:
             scene.setup()
             e0 = scene.kinetic_energy()

@@ -15,7 +15,7 @@ from driver.run import CoolingRun
 from driver.settings import RunSettings
 
 ROOT = Path(__file__).resolve().parent.parent
-SETTINGS = dict(N=100, seed=6, kappa=0.02, steps_per_contact=20, tau_end=6.0,
+SETTINGS = dict(N=100, seed=6, kappa=0.02, steps_per_contact=20, tau_end=10.0,
                 dump_tau=(1.0, 3.0, 6.0), checkpoint_every=15)
 OUTPUTS = ("timeseries.csv", "dumps/frames.csv", "dumps/tau_00001.00.dump",
            "dumps/tau_00003.00.dump", "dumps/tau_00006.00.dump")
@@ -49,7 +49,7 @@ def test_stopped_twice_then_resumed_gives_identical_files(uninterrupted, tmp_pat
 
 def test_killed_process_resumes_to_identical_files(uninterrupted, tmp_path):
     cmd = [sys.executable, "-m", "driver", "run", "--out", str(tmp_path), "--N", "100",
-           "--seed", "6", "--kappa", "0.02", "--steps-per-contact", "20", "--tau-end", "6",
+           "--seed", "6", "--kappa", "0.02", "--steps-per-contact", "20", "--tau-end", "10",
            "--dump-tau", "1", "3", "6", "--checkpoint-every", "15"]
     process = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL,
                                stderr=subprocess.DEVNULL)
@@ -109,7 +109,7 @@ def test_atomic_json_and_missing_checkpoint(tmp_path):
 # --- faults: damaged checkpoints, settings without run.json, a full disk (issue 10) ---------
 
 CLI = ["--N", "100", "--seed", "6", "--kappa", "0.02", "--steps-per-contact", "20",
-       "--tau-end", "6", "--dump-tau", "1", "3", "6", "--checkpoint-every", "15"]
+       "--tau-end", "10", "--dump-tau", "1", "3", "6", "--checkpoint-every", "15"]
 
 
 def cli(out, *extra):
