@@ -11,7 +11,24 @@ Summary layout (read by other tools; keep the names)::
                 "<key>": {"mean", "sem"}, "<key>_theory": value, ...}, ... one per N ],
      "sweep": {"exponent": {"mean", "sem"}, "exponent_theory", "B": {"mean", "sem"},
                "B_theory", "B_paper", "chi2", "dof", "N_fit", ["note"], ["skipped"],
-               "exponent_hydro", "N_fit_hydro"}}
+               "exponent_hydro", "N_fit_hydro"},
+     "scenes": [ {"phi", "alpha", "N", "regime_measured", "regime_theory", "k0",
+                  "kstar_perp", "kstar_H", "seeds", "regime_seeds", ...}, ... one per
+                 (φ, α, N) ],
+     "regime_agreement": {"agree", "total"}}
+
+Scenes: the runs may come from several (φ, α) scenes, each an N-sweep at fixed φ and α (the
+pipeline's config `scenes:`). The settings of SWEEP_SETTINGS must agree within a scene (its
+accuracy and τ_end may differ from another scene's). "runs" then holds one entry per (φ, α, N),
+sorted by φ, α, N; "sweep" (the N-sweep's fit) is there for one scene only, and several scenes
+give "sweeps": [{"phi", "alpha", <sweep keys>}, ... one per scene] instead.
+
+Regimes (analysis/regimes.py): every run is classified from its late dumps
+(regimes.classify_run, τ ≥ LATE_FROM·τ_last); a size's "regime_measured" is the regime most of
+its seeds show ("mixed" when none has more than half of them; null when no seed could be
+classified, with the reason in "regime_note"), beside the linear theory's regime of its k0.
+"regime_agreement" counts the sizes whose measured regime is the theory's, over the sizes
+measured.
 
 Hydrodynamics (analysis/hydrodynamics.py, `hydro=True`, the default of the command line): per N
 the 1D granular Navier–Stokes solution of the same (φ, α, N) to the runs' τ_end, read as the runs
@@ -349,37 +366,80 @@ def sizes_with_finite(values: dict) -> list:
 
 
 class SizeSweep:
-    """Per-N statistics over seeds and the size exponent of B·N^{6/d}.
+    """Per-N statistics over seeds and the size exponent of B·N^{6/d}, per (φ, α) scene, and
+    each size's measured regime beside the theory's (module docstring).
 
     compute(runs) takes RunResults (or run folders); results are the properties `sizes`
-    (one dict per N, summary layout), `exponent_fit` (PowerLawFit or None) and `summary`.
+    (one dict per (φ, α, N), summary layout), `exponent_fit` (PowerLawFit or None, of the first
+    scene) and `summary`.
     """
 
-    def __init__(self, hydro=False):
+    def __init__(self, hydro=False, classify=True):
         self._hydro = bool(hydro)   # solve the 1D hydrodynamics per N (a few seconds each)
-        self._hydro_fit = None
-        self._sizes = None
-        self._fit = None
-        self._fit_note = None
-        self._B = (float("nan"), float("nan"))
-        self._B_theory = None
-        self._skipped = {}
-        self._growth = None
+        self._classify = bool(classify)   # read each run's late dumps for its regime
+        self._scenes = None
 
     def compute(self, runs):
         runs = [r if isinstance(r, RunResult) else load_run(r) for r in runs]
         if not runs:
             raise ValueError("runs must hold at least one run folder")
+        by_scene = {}
+        for run in runs:
+            key = (float(run.settings["phi"]), float(run.settings["alpha"]))
+            by_scene.setdefault(key, []).append(run)
+        self._scenes = [_SceneSweep(by_scene[key], self._hydro, self._classify)
+                        for key in sorted(by_scene)]
+        return self
+
+    @property
+    def sizes(self) -> list[dict]:
+        self._require()
+        return [size for scene in self._scenes for size in scene.sizes]
+
+    @property
+    def exponent_fit(self) -> PowerLawFit | None:
+        self._require()
+        return self._scenes[0].fit
+
+    @property
+    def summary(self) -> dict:
+        self._require()
+        summary = {"runs": self.sizes}
+        if len(self._scenes) == 1:
+            summary["sweep"] = self._scenes[0].sweep
+        else:
+            summary["sweeps"] = [{"phi": sc.phi, "alpha": sc.alpha, **sc.sweep}
+                                 for sc in self._scenes]
+        entries = [entry for scene in self._scenes for entry in scene.regimes]
+        measured = [e for e in entries if e["regime_measured"] is not None]
+        summary["scenes"] = entries
+        summary["regime_agreement"] = {
+            "agree": sum(e["regime_measured"] == e["regime_theory"] for e in measured),
+            "total": len(measured)}
+        return summary
+
+    def _require(self):
+        if self._scenes is None:
+            raise RuntimeError("call compute(runs) first")
+
+
+class _SceneSweep:
+    """One (φ, α) scene: per-N statistics, the B·N³ fit, the regimes (SizeSweep.compute)."""
+
+    def __init__(self, runs, hydro, classify):
         _check_same_settings(runs)
+        self.phi = float(runs[0].settings["phi"])
+        self.alpha = float(runs[0].settings["alpha"])
         by_N = {}
         for run in runs:
             by_N.setdefault(run.N, []).append(run)
-        sizes = []
+        sizes, regimes = [], []
         for N in sorted(by_N):
             group = sorted(by_N[N], key=lambda r: r.seed)
             seeds = [r.seed for r in group]
             if len(set(seeds)) != len(seeds):
-                raise ValueError(f"runs: N = {N} has repeated seeds {seeds}")
+                raise ValueError(f"runs: N = {N} at phi = {self.phi:g}, alpha = "
+                                 f"{self.alpha:g} has repeated seeds {seeds}")
             entry = {"N": N, **{k: group[0].settings[k] for k in ("phi", "alpha")},
                      "seeds": seeds,
                      **{k: group[0].settings[k] for k in ("tau_end", "kappa",
@@ -393,65 +453,94 @@ class SizeSweep:
             growth = shear_mode_growth(group)
             if growth is not None:
                 entry["growth"] = growth
-            if self._hydro:
+            if hydro:
                 entry.update(hydro_entry(N, entry["phi"], entry["alpha"], entry["tau_end"]))
             sizes.append(entry)
-        self._sizes = sizes
-        self._B_theory = next((s["B_theory"] for s in sizes if "B_theory" in s), None)
+            regimes.append(regime_entry(N, self.phi, self.alpha, group, classify))
+        self.sizes, self.regimes = sizes, regimes
+        B_theory = next((s["B_theory"] for s in sizes if "B_theory" in s), None)
 
         Ns = np.array([s["N"] for s in sizes], dtype=float)
         B = np.array([s["B"]["mean"] for s in sizes])
         B_sem = np.array([s["B"]["sem"] for s in sizes])
         scale = Ns ** TAIL_SIZE_EXPONENT
         try:
-            self._fit, self._fit_note = fit_power_law(Ns, B * scale, B_sem * scale), None
+            fit, fit_note = fit_power_law(Ns, B * scale, B_sem * scale), None
         except ValueError as error:  # too few usable sizes: report why, keep the rest
-            self._fit, self._fit_note = None, str(error)
-        self._B = _weighted_mean(B, B_sem)
-        if self._hydro:
-            self._hydro_fit = hydro_exponent(sizes, list(self._fit.N) if self._fit else [])
-        self._growth = pooled_growth(sizes)
-        self._skipped = {str(r.path): r.skipped for r in runs if r.skipped}
-        return self
-
-    @property
-    def sizes(self) -> list[dict]:
-        self._require()
-        return self._sizes
-
-    @property
-    def exponent_fit(self) -> PowerLawFit | None:
-        self._require()
-        return self._fit
-
-    @property
-    def summary(self) -> dict:
-        self._require()
-        fit = self._fit
+            fit, fit_note = None, str(error)
+        self.fit = fit
+        B_mean = _weighted_mean(B, B_sem)
         sweep = {
             "exponent": {"mean": fit.exponent if fit else float("nan"),
                          "sem": fit.exponent_sem if fit else float("nan")},
             "exponent_theory": TAIL_SIZE_EXPONENT,
-            "B": {"mean": self._B[0], "sem": self._B[1]},  # inverse-variance mean over N
-            "B_theory": self._B_theory,
+            "B": {"mean": B_mean[0], "sem": B_mean[1]},  # inverse-variance mean over N
+            "B_theory": B_theory,
             "B_paper": _paper_B(),
             "chi2": fit.chi2 if fit else float("nan"),
             "dof": fit.dof if fit else 0,
             "N_fit": list(fit.N) if fit else [],
         }
-        if self._growth is not None:
-            sweep["growth"] = self._growth
-        if self._hydro_fit is not None:
-            sweep.update(self._hydro_fit)
-        if self._fit_note:
-            sweep["note"] = self._fit_note
-        if self._skipped:  # why some quantities are null: run folder -> {group: reason}
-            sweep["skipped"] = self._skipped
-        return {"runs": self._sizes, "sweep": sweep}
+        growth = pooled_growth(sizes)
+        if growth is not None:
+            sweep["growth"] = growth
+        if hydro:
+            sweep.update(hydro_exponent(sizes, list(fit.N) if fit else []))
+        if fit_note:
+            sweep["note"] = fit_note
+        skipped = {str(r.path): r.skipped for r in runs if r.skipped}
+        if skipped:  # why some quantities are null: run folder -> {group: reason}
+            sweep["skipped"] = skipped
+        self.sweep = sweep
 
-    def _require(self):
-        if self._sizes is None:
-            raise RuntimeError("call compute(runs) first")
+
+MIXED = "mixed"     # the seeds of one size disagree and none has more than half of them
+
+
+def measured_regime(regimes_of_seeds) -> str | None:
+    """The regime more than half of the classified seeds show, MIXED if none, None if no seed
+    was classified (None entries)."""
+    known = [r for r in regimes_of_seeds if r is not None]
+    if not known:
+        return None
+    best = max(set(known), key=known.count)
+    return best if 2 * known.count(best) > len(known) else MIXED
+
+
+def regime_entry(N, phi, alpha, group, classify=True) -> dict:
+    """The "scenes" entry of one (φ, α, N): theory (k0 against k*⊥, k*_H) and, per seed, the
+    classifier of analysis/regimes.py on the run's late dumps (means over seeds of its
+    measured A/v̄0 and cluster fraction beside their thresholds)."""
+    from analysis import regimes, theory
+
+    entry = {"phi": phi, "alpha": alpha, "N": int(N),
+             "regime_measured": None,
+             "regime_theory": regimes.theory_regime(N, phi, alpha),
+             "k0": float(theory.k0(N, phi)),
+             "kstar_perp": float(theory.k_perp_star(phi, alpha)),
+             "kstar_H": float(theory.k_heat_star(phi, alpha)),
+             "seeds": [r.seed for r in group]}
+    measures, notes = [], []
+    for run in group:
+        if not classify:
+            notes.append("not classified (--no-regimes)")
+            measures.append(None)
+            continue
+        try:
+            measures.append(regimes.classify_run(run.path))
+        except (OSError, ValueError) as error:   # no readable dumps: say why, keep the rest
+            notes.append(f"seed {run.seed}: {error}")
+            measures.append(None)
+    entry["regime_seeds"] = [m.regime if m else None for m in measures]
+    entry["regime_measured"] = measured_regime(entry["regime_seeds"])
+    done = [m for m in measures if m is not None]
+    if done:
+        for key in ("shear_amplitude_over_v0", "shear_threshold", "cluster_fraction",
+                    "cluster_threshold"):
+            entry[key] = float(np.mean([getattr(m, key) for m in done]))
+    if notes:
+        entry["regime_note"] = "; ".join(dict.fromkeys(notes))
+    return entry
 
 
 def _check_same_settings(runs):
@@ -498,8 +587,10 @@ def main(argv=None):
                              "): adds summary \"stiff_limit\"")
     parser.add_argument("--stiff-limit-tolerance", type=float, default=0.01,
                         help="relative distance from the hard-disk limit judged (default 0.01)")
+    parser.add_argument("--no-regimes", action="store_true",
+                        help="skip the regime classifier (reads each run's late dumps)")
     args = parser.parse_args(argv)
-    sweep = SizeSweep(hydro=not args.no_hydro).compute(args.runs)
+    sweep = SizeSweep(hydro=not args.no_hydro, classify=not args.no_regimes).compute(args.runs)
     summary = sweep.summary
     if args.stiff_limit_runs:
         from analysis import stiff_limit
@@ -515,12 +606,15 @@ def main(argv=None):
     if fit:
         print(f"exponent of B N^3 vs N: {fit.exponent:.3f} ± {fit.exponent_sem:.3f} "
               f"(theory {TAIL_SIZE_EXPONENT:g}; chi2/dof = {fit.chi2:.2f}/{fit.dof})")
-    else:
-        print(f"exponent not fitted: {sweep.summary['sweep']['note']}")
-    hydro = sweep.summary["sweep"].get("exponent_hydro")
+    elif "sweep" in summary:
+        print(f"exponent not fitted: {summary['sweep']['note']}")
+    hydro = summary.get("sweep", {}).get("exponent_hydro")
     if hydro is not None:
         print(f"exponent of B_hydro N^3 vs N (1D Navier–Stokes): {hydro:.3f} over N = "
-              f"{sweep.summary['sweep']['N_fit_hydro']}")
+              f"{summary['sweep']['N_fit_hydro']}")
+    agreement = summary["regime_agreement"]
+    print(f"regimes: measured = theory in {agreement['agree']} of {agreement['total']} sizes "
+          f"measured")
     print(f"wrote {args.out}")
 
 

@@ -19,17 +19,21 @@ import yaml
 ROOT = Path(__file__).resolve().parent.parent
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 DEFAULT_CONFIG = ROOT / "config.yaml"
-PRESET_CONFIGS = ("config/paper.yaml", "config/test.yaml")
+PRESET_CONFIGS = ("config/paper.yaml", "config/test.yaml", "config/diagram.yaml",
+                  "config/test_scenes.yaml")
 OUTPUT = ROOT / "config" / "README.md"
 
 
 def _type(spec: dict) -> str:
     kind = spec.get("type", "")
     kinds = kind if isinstance(kind, list) else [kind]
-    text = " or ".join("null" if k == "null" else k for k in kinds if k)
-    if kind == "array" and "items" in spec:
-        text = f"list of {_type(spec['items'])}"
-    return text
+    if "array" in kinds and "items" in spec:
+        # a list, or (type [array, string] with a pattern) a word such as auto
+        words = [spec["pattern"].strip("^$")] if "string" in kinds and "pattern" in spec else []
+        if "$ref" in spec["items"]:
+            return " or ".join(["list of objects (below)"] + words)
+        return " or ".join([f"list of {_type(spec['items'])}"] + words)
+    return " or ".join("null" if k == "null" else k for k in kinds if k)
 
 
 def _range(spec: dict) -> str:
@@ -38,7 +42,8 @@ def _range(spec: dict) -> str:
         return ", ".join("null" if v is None else str(v) for v in spec["enum"])
     if spec.get("type") == "boolean":
         return "true, false"
-    target = spec.get("items", spec) if spec.get("type") == "array" else spec
+    is_array = spec.get("type") == "array" or "array" in (spec.get("type") or [])
+    target = spec.get("items", spec) if is_array else spec
     low = (f"> {target['exclusiveMinimum']}" if "exclusiveMinimum" in target
            else f">= {target['minimum']}" if "minimum" in target else "")
     high = (f"< {target['exclusiveMaximum']}" if "exclusiveMaximum" in target
@@ -47,7 +52,7 @@ def _range(spec: dict) -> str:
     if "minLength" in target:
         parts.append("not empty")
     text = " and ".join(parts)
-    if spec.get("type") == "array":
+    if is_array:
         extras = []
         if spec.get("minItems"):
             extras.append(f"at least {spec['minItems']}")
@@ -71,6 +76,17 @@ def _description(spec: dict) -> str:
     return " ".join(str(spec.get("description", "")).split()).replace("|", "\\|")
 
 
+def _auto_default(key: str):
+    """The default of one auto_N key: analysis/regimes.py auto_sizes' (its one source)."""
+    import inspect
+
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+    from analysis import regimes
+
+    return inspect.signature(regimes.auto_sizes).parameters[key].default
+
+
 def _rows(properties: dict, defaults: dict, prefix: str = ""):
     """(key, type, allowed, value in config.yaml, meaning) for every key, nested keys after
     their parent as parent.child."""
@@ -78,6 +94,8 @@ def _rows(properties: dict, defaults: dict, prefix: str = ""):
         name = f"{prefix}{key}"
         default = defaults.get(key, spec.get("default")) if isinstance(defaults, dict) else None
         shown = "(table below)" if key == "presets" else _value(default)
+        if default is None and prefix == "auto_N.":
+            shown = f"(absent: {_auto_default(key)})"
         yield name, _type(spec), _range(spec), shown, _description(spec)
         if spec.get("type") == "object" and "properties" in spec:
             yield from _rows(spec["properties"], default or {}, prefix=f"{name}.")
@@ -86,6 +104,29 @@ def _rows(properties: dict, defaults: dict, prefix: str = ""):
             for child, child_spec in sub.get("properties", {}).items():
                 yield (f"{name}.<name>.{child}", _type(child_spec), _range(child_spec), "",
                        f"for each preset name ({names})")
+
+
+# How scenes are laid out and summarised (the pipeline's contract, workflow/rules/common.smk and
+# analysis/sweep.py; ARCHITECTURE.md).
+SCENES_TEXT = [
+    "Without `scenes:` the config is one scene (top-level phi, alpha, N) and its runs are in",
+    "`<results>/runs/N<N>/seed<seed>/`. With it, scene `phi<phi>_alpha<alpha>` keeps its runs in",
+    "`<results>/scenes/phi<phi>_alpha<alpha>/runs/N<N>/seed<seed>/` (logs likewise under",
+    "`logs/simulate/<scene>/`). Either way one `<results>/summary.json` covers every scene:",
+    "`runs` (one entry per (phi, alpha, N)), `scenes` (each size's measured regime beside the",
+    "theory's, with k0, k*_perp, k*_H) and `regime_agreement`; one scene has `sweep` (the N-sweep",
+    "fit), several have `sweeps` (one per scene). Figure 6 (the N³ tail) is drawn for one scene;",
+    "the stability diagram (`figures/stability_diagram.png`, and `stability_diagram_phi.png` when",
+    "an alpha has several phi) for any config. The stiff-limit stage needs one scene.",
+    "",
+    "`N: auto` (top level or per scene) takes the sizes from the theory: with N_shear, N_heat the",
+    "sizes at which k0 = 2π/L equals k*_perp and k*_H at the scene's (phi, alpha), and the margin",
+    "m = K_MARGIN in k0 (analysis/regimes.py), `auto_N.n_inside` sizes spaced geometrically over",
+    "[N_shear m², N_heat / m²], `n_above` over [N_min, N_shear / m²] and `n_below` over",
+    "[N_heat m², N_max]; N_max is the cost bound. The sizes are printed when the pipeline plans;",
+    "sizes an interval cannot hold are left out (and said), a scene with none inside the window",
+    "is refused. Rule and its tests: `analysis/regimes.py` `auto_sizes`, `tests/test_regimes.py`.",
+]
 
 
 def render() -> str:
@@ -113,6 +154,15 @@ def render() -> str:
         mark = " *" if name in required else ""
         shown = shown.replace("|", "\\|")
         lines.append(f"| `{name}`{mark} | {kind} | {allowed} | {shown} | {meaning} |")
+    scene = schema.get("$defs", {}).get("scene")
+    if scene:
+        lines += ["", "## Scenes (`scenes:`)", "",
+                  "Each entry of `scenes:` is one N-sweep at fixed (phi, alpha); the keys of an "
+                  "entry (phi and alpha required):", "",
+                  "| scene key | type | allowed | meaning |", "| --- | --- | --- | --- |"]
+        for key, spec in scene["properties"].items():
+            lines.append(f"| {key} | {_type(spec)} | {_range(spec)} | {_description(spec)} |")
+        lines += ["", *SCENES_TEXT]
     presets = defaults.get("presets", {})
     if presets:
         lines += ["", "## Accuracy presets (`preset:`)", "",

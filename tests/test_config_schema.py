@@ -27,9 +27,49 @@ def merged(*names):
 
 
 @pytest.mark.parametrize("names", [("config.yaml",), ("config.yaml", "config/paper.yaml"),
-                                   ("config.yaml", "config/test.yaml")])
+                                   ("config.yaml", "config/test.yaml"),
+                                   ("config.yaml", "config/diagram.yaml"),
+                                   ("config.yaml", "config/test.yaml", "config/test_scenes.yaml")])
 def test_shipped_configs_are_valid(names):
     validate(merged(*names), SCHEMA)
+
+
+def test_diagram_config_is_the_issue_16_diagram():
+    # φ 0.4, α ∈ {0.5, 0.7, 0.85, 0.95}, sizes by the theory up to a few thousand
+    diagram = merged("config.yaml", "config/diagram.yaml")
+    assert [(s["phi"], s["alpha"]) for s in diagram["scenes"]] == [
+        (0.4, 0.5), (0.4, 0.7), (0.4, 0.85), (0.4, 0.95)]
+    assert diagram["N"] == "auto" and 2000 <= diagram["auto_N"]["N_max"] <= 10000
+    for scene in diagram["scenes"]:     # the classifier's late dumps: 0.75 and 1 tau_end
+        assert scene["dump_tau"][-2:] == [0.75 * scene["tau_end"], scene["tau_end"]]
+
+
+@pytest.mark.parametrize("scene, path, reason", [
+    ({"phi": 0.8, "alpha": 0.85}, "['scenes'][0]['phi']", "maximum"),
+    ({"phi": 0.4, "alpha": 0.0}, "['scenes'][0]['alpha']", "minimum"),
+    ({"phi": 0.4, "alpha": 1.1}, "['scenes'][0]['alpha']", "maximum"),
+    ({"phi": 0.4}, "['scenes'][0]", "'alpha' is a required property"),
+    ({"phi": 0.4, "alpha": 0.85, "N": [1]}, "['scenes'][0]['N'][0]", "minimum"),
+    ({"phi": 0.4, "alpha": 0.85, "N": "all"}, "['scenes'][0]['N']", "does not match '^auto$'"),
+    ({"phi": 0.4, "alpha": 0.85, "steps_per_contact": 3}, "['scenes'][0]['steps_per_contact']",
+     "minimum"),
+    ({"phi": 0.4, "alpha": 0.85, "temperature": 2}, "['scenes'][0]", "was unexpected"),
+])
+def test_bad_scene_is_refused_naming_the_parameter(scene, path, reason):
+    config = merged("config.yaml")
+    config["scenes"] = [scene]
+    with pytest.raises(WorkflowError) as error:
+        validate(config, SCHEMA)
+    assert path in str(error.value) and reason in str(error.value)
+
+
+def test_N_is_a_list_or_auto():
+    config = merged("config.yaml")
+    config["N"] = "auto"
+    validate(config, SCHEMA)
+    config["N"] = "automatic"
+    with pytest.raises(WorkflowError, match=r"does not match '\^auto\$'"):
+        validate(config, SCHEMA)
 
 
 def test_paper_config_covers_the_vortex_window():

@@ -380,3 +380,109 @@ def test_config_snapshot_of_a_copied_folder_follows_the_config(tmp_path):
     assert changed.returncode == 0, changed.stderr[-3000:]
     out = changed.stdout + changed.stderr
     assert "Job stats:" in out and job_counts(out).get("config_snapshot") == 1, out[-3000:]
+
+
+# ---------------------------------------------------------------- scenes (issue 16)
+
+SCENES_CONFIG = ["--configfile", str(ROOT / "config" / "test.yaml"),
+                 str(ROOT / "config" / "test_scenes.yaml")]
+
+
+@pytest.mark.parametrize("override, message", [
+    # schema: a scene's phi above 0.75, alpha outside (0, 1], N neither a list nor auto
+    ("scenes: [{phi: 0.8, alpha: 0.85}]", "['scenes'][0]['phi']"),
+    ("scenes: [{phi: 0.4, alpha: 1.5}]", "['scenes'][0]['alpha']"),
+    ("scenes: [{phi: 0.4, alpha: 0.85, N: some}]", "does not match '^auto$'"),
+    # cross-field, at plan time
+    ("auto_N: {N_max: 100}\nscenes: [{phi: 0.4, alpha: 0.95, N: auto}]",
+     "config 'scenes'[0] 'N': auto finds no size inside the window"),
+    ("scenes: [{phi: 0.4, alpha: 1.0, N: auto}]",
+     "config 'scenes'[0] 'alpha': 1.0 has no instability window for N: auto"),
+    ("scenes: [{phi: 0.4, alpha: 0.85}, {phi: 0.4, alpha: 0.85, N: [40]}]",
+     "config 'scenes'[1]: phi = 0.4, alpha = 0.85 is also scene 0"),
+    ("stiff_limit: {enabled: true, N: 30, kappas: [0.1]}",
+     "config 'stiff_limit': enabled with several scenes"),
+    ("scenes: [{phi: 0.4, alpha: 0.85, tau_end: 5}]", "config 'scenes'[0] 'dump_tau'"),
+    # the driver's rules per scene: kappa 0.05 is too soft at phi = 0.01
+    ("scenes: [{phi: 0.01, alpha: 0.85}]", "config 'scenes'[0], the run with N = 30"),
+])
+def test_bad_scene_is_refused_naming_the_parameter(tmp_path, override, message):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(override + "\n")
+    result = snakemake(tmp_path, "-n", *SCENES_CONFIG, str(bad))
+    out = result.stdout + result.stderr
+    assert result.returncode != 0
+    assert message in out, out[-3000:]
+    assert not (tmp_path / "results").exists()  # refused before anything ran
+
+
+def test_N_auto_plans_the_theory_sizes(tmp_path):
+    from analysis import regimes
+
+    auto = tmp_path / "auto.yaml"
+    auto.write_text("N: auto\nfigure_runs: []\nauto_N: {n_inside: 2, n_above: 1, n_below: 1, "
+                    "N_max: 1000}\n")
+    result = snakemake(tmp_path, "-n", "--configfile", str(ROOT / "config" / "test.yaml"),
+                       str(auto))
+    out = result.stdout + result.stderr
+    assert result.returncode == 0, out[-3000:]
+    sizes = regimes.auto_sizes(0.4, 0.85, n_inside=2, n_above=1, n_below=1, N_max=1000).sizes
+    assert f"N auto at phi = 0.4, alpha = 0.85: N = {sizes}" in out
+    assert job_counts(out)["simulate"] == len(sizes) * 2       # test.yaml: seeds 1, 2
+    for N in sizes:       # one scene: the layout of one sweep
+        assert f"results/test/runs/N{N}/seed1/run.complete" in out
+
+
+def test_two_scenes_end_to_end(tmp_path):
+    """config/test_scenes.yaml over config/test.yaml: a listed N at α 0.85 and N: auto at α 0.5
+    with its own accuracy; the scenes layout, one summary.json with the scenes contract, the
+    diagram figure; then nothing to do (seconds of simulation)."""
+    from analysis import regimes
+
+    result = snakemake(tmp_path, "--profile", str(ROOT / "profiles" / "local"), *SCENES_CONFIG,
+                       timeout=900)
+    assert result.returncode == 0, result.stderr[-5000:]
+    results = tmp_path / "results" / "test_scenes"
+    (N_auto,) = regimes.auto_sizes(0.4, 0.5, n_inside=1, n_above=0, n_below=0,
+                                   N_max=200).sizes
+    run_a = results / "scenes" / "phi0.4_alpha0.5" / "runs" / f"N{N_auto}" / "seed1"
+    run_b = results / "scenes" / "phi0.4_alpha0.85" / "runs" / "N30" / "seed1"
+    settings_a = json.loads((run_a / "run.json").read_text())
+    assert (settings_a["alpha"], settings_a["kappa"], settings_a["calibrate"]) == (0.5, 0.05, True)
+    assert json.loads((run_b / "run.json").read_text())["alpha"] == 0.85
+    assert not (results / "runs").exists()
+
+    summary = json.loads((results / "summary.json").read_text())
+    assert "sweep" not in summary
+    assert [(s["alpha"], s["N"]) for s in summary["runs"]] == [
+        (0.5, N_auto), (0.85, 30)]
+    assert [(s["phi"], s["alpha"]) for s in summary["sweeps"]] == [(0.4, 0.5), (0.4, 0.85)]
+    scenes = summary["scenes"]
+    assert [(e["alpha"], e["N"]) for e in scenes] == [(0.5, N_auto), (0.85, 30)]
+    assert [e["regime_theory"] for e in scenes] == ["shear", "homogeneous"]
+    for e in scenes:
+        assert {"phi", "alpha", "N", "regime_measured", "regime_theory", "k0", "kstar_perp",
+                "kstar_H"} <= set(e)
+        assert e["regime_measured"] in regimes.REGIMES   # every run classified
+    agreement = summary["regime_agreement"]
+    assert agreement["total"] == 2
+    assert agreement["agree"] == sum(e["regime_measured"] == e["regime_theory"] for e in scenes)
+    for ext in ("png", "pdf"):
+        assert (results / "figures" / f"stability_diagram.{ext}").stat().st_size > 1000
+
+    again = snakemake(tmp_path, "-n", *SCENES_CONFIG)
+    assert "Nothing to be done" in again.stdout + again.stderr, again.stdout[-3000:]
+
+
+def test_one_scene_summary_has_the_scenes_contract(tmp_path):
+    """config/test.yaml (the scalar form): summary.json's scenes and regime_agreement, one entry
+    per N, beside the per-N runs of the one sweep."""
+    result = snakemake(tmp_path, "-c2", "results/test/summary.json", *CONFIGS["test"],
+                       timeout=900)
+    assert result.returncode == 0, result.stderr[-5000:]
+    summary = json.loads((tmp_path / "results" / "test" / "summary.json").read_text())
+    assert "sweep" in summary and "sweeps" not in summary
+    assert [(e["phi"], e["alpha"], e["N"]) for e in summary["scenes"]] == [(0.4, 0.85, 30),
+                                                                           (0.4, 0.85, 60)]
+    assert all(e["seeds"] == [1, 2] and len(e["regime_seeds"]) == 2 for e in summary["scenes"])
+    assert summary["regime_agreement"]["total"] == 2

@@ -104,7 +104,7 @@ def test_summary_has_every_key_and_settings(tmp_path):
     sw.main(["--runs", *map(str, planted_sweep(tmp_path, Ns=(100, 200), seeds=(1, 2))),
              "--out", str(out)])
     summary = json.loads(out.read_text())
-    assert set(summary) == {"runs", "sweep"}
+    assert set(summary) == {"runs", "sweep", "scenes", "regime_agreement"}
     assert [r["N"] for r in summary["runs"]] == [100, 200]
     for run in summary["runs"]:
         for key in sw.QUANTITIES:
@@ -155,11 +155,83 @@ def test_missing_setting_is_a_clear_error(tmp_path):
         sw.load_run(folder)
 
 
-def test_runs_with_different_phi_are_refused(tmp_path):
+def test_runs_of_one_scene_with_different_accuracy_are_refused(tmp_path):
     a = write_run(tmp_path / "a", 100, 1, {})
-    b = write_run(tmp_path / "b", 200, 1, {}, settings={"phi": 0.3})
-    with pytest.raises(ValueError, match="setting 'phi' differs"):
+    b = write_run(tmp_path / "b", 200, 1, {}, settings={"kappa": 0.02})
+    with pytest.raises(ValueError, match="setting 'kappa' differs"):
         sw.SizeSweep().compute([a, b])
+
+
+# ---------------------------------------------------------------- scenes and regimes
+
+SCENE_KEYS = {"phi", "alpha", "N", "regime_measured", "regime_theory", "k0", "kstar_perp",
+              "kstar_H"}
+
+
+def test_one_scene_summary_has_the_scenes_contract_with_the_measured_regime(tmp_path):
+    """conftest's synthetic run (N = 400 at φ 0.4, α 0.85: inside the window, a planted shear
+    flow A/v̄0 = 2 on a uniform lattice) as a sweep of one size and one seed."""
+    from analysis import theory
+    from conftest import write_synthetic_run
+
+    run = write_synthetic_run(tmp_path / "N400" / "seed7")
+    write_run(run.path, 400, 7, {})           # its analysis.json (run.json: the same scene)
+    summary = sw.SizeSweep().compute([run.path]).summary
+    assert "sweep" in summary and "sweeps" not in summary
+    (entry,) = summary["scenes"]
+    assert SCENE_KEYS <= set(entry)
+    assert (entry["phi"], entry["alpha"], entry["N"]) == (0.4, 0.85, 400)
+    assert entry["regime_theory"] == "shear" and entry["regime_measured"] == "shear"
+    assert entry["regime_seeds"] == ["shear"] and entry["seeds"] == [7]
+    assert_allclose(entry["k0"], 2 * np.pi / math.sqrt(400 * np.pi / 1.6), rtol=1e-12)
+    assert_allclose(entry["kstar_perp"], theory.k_perp_star(0.4, 0.85), rtol=1e-12)
+    assert_allclose(entry["kstar_H"], theory.k_heat_star(0.4, 0.85), rtol=1e-12)
+    assert entry["shear_amplitude_over_v0"] > entry["shear_threshold"]
+    assert summary["regime_agreement"] == {"agree": 1, "total": 1}
+
+
+def test_two_scenes_are_swept_apart_and_listed_in_the_scenes_contract(tmp_path):
+    """Two (φ, α) scenes with their own accuracy: one entry per (φ, α, N), one sweep per scene;
+    runs without dumps have no measured regime, the reason is given, and they are not counted."""
+    folders = [write_run(tmp_path / f"a85_N{N}_s{s}", N, s, {"B": 1e-5 * (1 + 0.01 * s)})
+               for N in (100, 400) for s in (1, 2)]
+    folders += [write_run(tmp_path / f"a7_N{N}_s1", N, 1, {}, settings={"alpha": 0.7,
+                                                                       "kappa": 0.02})
+                for N in (50, 2000)]
+    summary = sw.SizeSweep().compute(folders).summary
+    assert "sweep" not in summary
+    assert [(s["alpha"], s["N"]) for s in summary["runs"]] == [
+        (0.7, 50), (0.7, 2000), (0.85, 100), (0.85, 400)]
+    assert [(s["phi"], s["alpha"]) for s in summary["sweeps"]] == [(0.4, 0.7), (0.4, 0.85)]
+    assert summary["sweeps"][1]["N_fit"] == [100, 400]
+    scenes = summary["scenes"]
+    assert [(e["alpha"], e["N"]) for e in scenes] == [(0.7, 50), (0.7, 2000), (0.85, 100),
+                                                      (0.85, 400)]
+    # theory: α = 0.7 has its window at ~71-390 (N_shear, N_heat of theory.size_window)
+    assert [e["regime_theory"] for e in scenes] == ["homogeneous", "clusters", "shear", "shear"]
+    assert all(e["regime_measured"] is None and "dumps" in e["regime_note"] for e in scenes)
+    assert summary["regime_agreement"] == {"agree": 0, "total": 0}
+
+
+def test_measured_regime_is_the_majority_of_the_seeds():
+    assert sw.measured_regime(["shear", "shear", "clusters"]) == "shear"
+    assert sw.measured_regime(["shear", "clusters"]) == sw.MIXED
+    assert sw.measured_regime(["shear", None]) == "shear"       # unclassified seeds left out
+    assert sw.measured_regime([None, None]) is None
+
+
+def test_regime_agreement_counts_the_measured_sizes(tmp_path):
+    from conftest import write_synthetic_run
+
+    shear = write_synthetic_run(tmp_path / "shear")
+    write_run(shear.path, 400, 7, {})
+    # the same planted shear state labelled N = 2000 (k0 below k*_H: theory says clusters)
+    other = write_synthetic_run(tmp_path / "other")
+    write_run(other.path, 2000, 7, {})
+    summary = sw.SizeSweep().compute([shear.path, other.path]).summary
+    assert [e["regime_theory"] for e in summary["scenes"]] == ["shear", "clusters"]
+    assert [e["regime_measured"] for e in summary["scenes"]] == ["shear", "shear"]
+    assert summary["regime_agreement"] == {"agree": 1, "total": 2}
 
 
 def test_no_runs_is_refused():

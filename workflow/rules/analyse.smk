@@ -18,3 +18,20 @@ rule analyse:
         py=PY,
     shell:
         "{params.py} -m analysis.analyse {params.run} {params.options} > {log} 2>&1"
+
+
+if MULTI_SCENE:
+    # `scenes:`: the same analysis of each scene's runs (simulate.smk: simulate_scene)
+    use rule analyse as analyse_scene with:
+        input:
+            marker=f"{RESULTS}/scenes/{{scene}}/runs/N{{N}}/seed{{seed}}/run.complete",
+            code=ANALYSIS_CODE,
+            settings=settings_record("analysis", {"options": analysis_options()}),
+        output:
+            f"{RESULTS}/scenes/{{scene}}/runs/N{{N}}/seed{{seed}}/analysis.json",
+        log:
+            f"{RESULTS}/logs/analyse/{{scene}}/N{{N}}_seed{{seed}}.log",
+        params:
+            run=lambda wc: run_dir(wc.N, wc.seed, SCENE_BY_ID[wc.scene]),
+            options=analysis_options(),
+            py=PY,

@@ -38,60 +38,157 @@ ANALYSIS_CODE = sorted(str(p) for d in ("analysis", "physics") for p in (ROOT / 
 ACCURACY_KEYS = ("kappa", "steps_per_contact", "calibrate")
 
 
-def accuracy():
-    """kappa, steps_per_contact and calibrate after applying the preset (a preset wins)."""
-    name = config.get("preset")
+def accuracy(source=None, where="config"):
+    """kappa, steps_per_contact and calibrate after applying the preset (a preset wins).
+    source: the config (default) or a scene's keys merged over it (scene_accuracy)."""
+    source = config if source is None else source
+    name = source.get("preset")
     if name is None:
-        return {key: config.get(key, False) for key in ACCURACY_KEYS}
+        return {key: source.get(key, False) for key in ACCURACY_KEYS}
     table = config.get("presets", {})
     if name not in table:
         raise ValueError(
-            f"config 'preset': {name!r} has no entry in 'presets' (defined: {sorted(table)})"
+            f"{where} 'preset': {name!r} has no entry in 'presets' (defined: {sorted(table)})"
         )
     return {key: table[name].get(key, False) for key in ACCURACY_KEYS}
 
 
+# --- scenes -------------------------------------------------------------------------------
+# A scene is one N-sweep at fixed (phi, alpha). Without `scenes:` the config is one scene of
+# the top-level phi, alpha, N with the runs in <results>/runs/ (the layout of one sweep);
+# with it, each scene's runs are in <results>/scenes/<id>/runs/. A key a scene does not set is
+# the top-level one.
+MULTI_SCENE = bool(config.get("scenes"))
+SCENE_DEFAULTS = ("N", "tau_end", "dump_tau")
+
+
+def scene_id(phi, alpha):
+    return f"phi{float(phi):g}_alpha{float(alpha):g}"
+
+
+def scene_accuracy(raw, where):
+    """A scene's accuracy: its preset if it names one; else, if it sets any of kappa,
+    steps_per_contact, calibrate, those over the top-level values (the top-level preset then
+    does not apply); else the top-level accuracy."""
+    if "preset" in raw:
+        return accuracy({**config, **raw}, where)
+    if any(key in raw for key in ACCURACY_KEYS):
+        return accuracy({**config, "preset": None, **raw}, where)
+    return accuracy()
+
+
+def scene_sizes(N, phi, alpha, where):
+    """The scene's sizes: the list as given, or N auto resolved by analysis/regimes.py
+    auto_sizes with the config's auto_N; refused when the window holds no size."""
+    if N != "auto":
+        return sorted(N), None
+    from analysis import regimes
+
+    if float(alpha) >= 1.0:
+        raise ValueError(f"{where} 'alpha': {alpha} has no instability window for N: auto "
+                         "(allowed with N: auto: 0 < alpha < 1)")
+    auto_rule = config.get("auto_N") or {}
+    try:
+        choice = regimes.auto_sizes(phi, alpha, **auto_rule)
+    except ValueError as exc:
+        raise ValueError(f"config 'auto_N': {exc}") from None
+    if not choice.inside:
+        m2 = regimes.K_MARGIN ** 2
+        raise ValueError(
+            f"{where} 'N': auto finds no size inside the window at phi = {phi}, alpha = "
+            f"{alpha}: k*_H < k0 < k*_perp is {choice.window.N_shear:.0f} < N < "
+            f"{choice.window.N_heat:.0f}, and with the margin it needs N in "
+            f"[{choice.window.N_shear * m2:.0f}, {choice.window.N_heat / m2:.0f}] within "
+            f"auto_N's [N_min, N_max] = [{auto_rule.get('N_min', regimes.N_MIN_DEFAULT)}, "
+            f"{auto_rule.get('N_max', regimes.N_MAX_DEFAULT)}] (allowed: N_min and N_max around "
+            f"that interval, or a list of N)")
+    return choice.sizes, choice
+
+
+def resolve_scenes():
+    """Every scene as a dict: id, phi, alpha, N (sorted), tau_end, dump_tau, accuracy, dir
+    (the folder holding its runs/), where (how errors name it), auto (regimes.SizeChoice or
+    None)."""
+    if not MULTI_SCENE:
+        raw_scenes = [{"phi": config["phi"], "alpha": config["alpha"]}]
+    else:
+        raw_scenes = config["scenes"]
+    scenes, seen = [], {}
+    for i, raw in enumerate(raw_scenes):
+        where = f"config 'scenes'[{i}]" if MULTI_SCENE else "config"
+        phi, alpha = raw["phi"], raw["alpha"]     # as the config spells them (run.json)
+        ident = scene_id(phi, alpha)
+        if ident in seen:
+            raise ValueError(f"{where}: phi = {phi:g}, alpha = {alpha:g} is also scene "
+                             f"{seen[ident]} (allowed: one scene per (phi, alpha); list all "
+                             f"its sizes under that scene's N)")
+        seen[ident] = i
+        values = {key: raw.get(key, config[key]) for key in SCENE_DEFAULTS}
+        Ns, auto = scene_sizes(values["N"], phi, alpha, where)
+        scenes.append({"id": ident, "phi": phi, "alpha": alpha, "N": Ns,
+                       "tau_end": values["tau_end"], "dump_tau": list(values["dump_tau"]),
+                       "accuracy": scene_accuracy(raw, where) if MULTI_SCENE else accuracy(),
+                       "dir": f"{RESULTS}/scenes/{ident}" if MULTI_SCENE else RESULTS,
+                       "where": where, "auto": auto})
+    return scenes
+
+
 def check_config():
     """Cross-field rules; each error names the field and the allowed range."""
-    bad = [t for t in config["dump_tau"] if t > config["tau_end"]]
-    if bad:
-        raise ValueError(
-            f"config 'dump_tau': {bad} lie beyond tau_end = {config['tau_end']} "
-            "(allowed: 0 < dump_tau <= tau_end)"
-        )
-    fit_min = config.get("tau_fit_min")
-    if fit_min is not None and fit_min >= config["tau_end"]:
-        raise ValueError(
-            f"config 'tau_fit_min': {fit_min} is not below tau_end = {config['tau_end']} "
-            "(allowed: 0 < tau_fit_min < tau_end, or null)"
-        )
-    missing = [n for n in config.get("figure_runs", []) if n not in config["N"]]
-    if missing:
-        raise ValueError(
-            f"config 'figure_runs': {missing} are not in N = {config['N']} "
-            "(allowed: values of N)"
-        )
     accuracy()
+    for scene in SCENES:
+        where, tau_end = scene["where"], scene["tau_end"]
+        bad = [t for t in scene["dump_tau"] if t > tau_end]
+        if bad:
+            raise ValueError(
+                f"{where} 'dump_tau': {bad} lie beyond tau_end = {tau_end} "
+                "(allowed: 0 < dump_tau <= tau_end)"
+            )
+        fit_min = config.get("tau_fit_min")
+        if fit_min is not None and fit_min >= tau_end:
+            raise ValueError(
+                f"config 'tau_fit_min': {fit_min} is not below tau_end = {tau_end}"
+                + (f" of scene {scene['id']}" if MULTI_SCENE else "")
+                + " (allowed: 0 < tau_fit_min < tau_end, or null)"
+            )
+    all_N = sorted({N for scene in SCENES for N in scene["N"]})
+    missing = [n for n in config.get("figure_runs", []) if n not in all_N]
+    if missing:
+        shown = all_N if MULTI_SCENE else config["N"]
+        raise ValueError(
+            f"config 'figure_runs': {missing} are not in N = {shown} "
+            "(allowed: values of N" + (" of some scene)" if MULTI_SCENE else ")")
+        )
+    if MULTI_SCENE and config["stiff_limit"]["enabled"]:
+        raise ValueError(
+            "config 'stiff_limit': enabled with several scenes; the stage reruns one (phi, "
+            "alpha) (allowed with scenes: stiff_limit: {enabled: false}; run it on a one-scene "
+            "config)")
 
 
 def check_run_settings(accuracy_settings):
     """Every run's settings through the driver's own validation (driver/settings.py), so that a
     config the driver would refuse (kappa too large for a dilute gas, chunk_tau > 10, ...) fails
     here, before any job starts, instead of in each simulate job."""
-    for N in config["N"]:
-        try:
-            run_settings(N, min(config["seeds"]), accuracy_settings)
-        except ValueError as exc:
-            raise ValueError(f"config, the run with N = {N}: {exc}") from None
+    for scene in SCENES:
+        for N in scene["N"]:
+            try:
+                run_settings(N, min(config["seeds"]), scene["accuracy"], scene)
+            except ValueError as exc:
+                # the driver's refusal names what to change (e.g. calibrate, more steps per
+                # contact at a low alpha): set it for this scene
+                raise ValueError(f"{scene['where']}, the run with N = {N}: {exc}") from None
 
 
-def run_settings(N, seed, accuracy_settings):
-    """The driver's RunSettings of one run of this config (what run.json records)."""
+def run_settings(N, seed, accuracy_settings, scene=None):
+    """The driver's RunSettings of one run of this config (what run.json records); scene:
+    the first (the only one without `scenes:`) unless given."""
     from driver.settings import RunSettings
 
+    scene = SCENES[0] if scene is None else scene
     optional = {} if config.get("chunk_tau") is None else {"chunk_tau": config["chunk_tau"]}
-    return RunSettings(N=N, seed=seed, phi=config["phi"], alpha=config["alpha"],
-                       tau_end=config["tau_end"], dump_tau=tuple(config["dump_tau"]),
+    return RunSettings(N=N, seed=seed, phi=scene["phi"], alpha=scene["alpha"],
+                       tau_end=scene["tau_end"], dump_tau=tuple(scene["dump_tau"]),
                        **accuracy_settings, **optional)
 
 
@@ -103,10 +200,10 @@ def check_existing_runs(accuracy_settings, runs=None):
     or a deleted .snakemake folder is judged the same. runs: (folder, N, seed, accuracy
     settings) of other run families (the stiff-limit grid); default the sweep's runs."""
     if runs is None:
-        runs = [(run_dir(N, seed), N, seed, accuracy_settings)
-                for N in config["N"] for seed in config["seeds"]]
+        runs = [(run_dir(N, seed, scene), N, seed, scene["accuracy"], scene)
+                for scene in SCENES for N in scene["N"] for seed in config["seeds"]]
     clashes = []
-    for folder, N, seed, accuracy_settings in runs:
+    for folder, N, seed, accuracy_settings, *scene in runs:
         path = Path(folder) / "run.json"
         if not path.is_file():
             continue
@@ -118,7 +215,7 @@ def check_existing_runs(accuracy_settings, runs=None):
             continue
         if not isinstance(recorded, dict):
             continue
-        wanted = run_settings(N, seed, accuracy_settings).to_dict()
+        wanted = run_settings(N, seed, accuracy_settings, *scene).to_dict()
         differs = [f"{k} = {recorded.get(k)!r} in run.json, {v!r} in the config"
                    for k, v in wanted.items() if recorded.get(k) != v]
         if differs:
@@ -160,21 +257,31 @@ def launcher():
     return cmd
 
 
-def run_dir(N, seed):
-    return f"{RESULTS}/runs/N{N}/seed{seed}"
+def run_dir(N, seed, scene=None):
+    """A run's folder: <results>/runs/N<N>/seed<seed> of the one scene, or under
+    <results>/scenes/<id>/ with `scenes:`."""
+    scene = SCENES[0] if scene is None else scene
+    return f"{scene['dir']}/runs/N{N}/seed{seed}"
 
 
 # Every check before anything is planned or written: a refused config leaves the results
 # folder as it was.
+SCENES = resolve_scenes()
+SCENE_BY_ID = {scene["id"]: scene for scene in SCENES}
 check_config()
 
-ACCURACY = accuracy()
+ACCURACY = accuracy() if not MULTI_SCENE else SCENES[0]["accuracy"]
 check_run_settings(ACCURACY)
 check_existing_runs(ACCURACY)
 check_launcher()
-NS = sorted(config["N"])
+NS = SCENES[0]["N"]     # the sizes of the first (one) scene
 SEEDS = sorted(config["seeds"])
 RANKS = config["ranks"]
+for _scene in SCENES:    # the sizes N: auto picked, and what did not fit (cost bound)
+    if _scene["auto"] is not None:
+        _notes = "; ".join(_scene["auto"].notes)
+        print(f"N auto at phi = {_scene['phi']:g}, alpha = {_scene['alpha']:g}: N = "
+              f"{_scene['N']}" + (f" ({_notes})" if _notes else ""), file=sys.stderr)
 
 
 include: "stiff_limit_grid.smk"  # the stiff-limit grid, checked here too
@@ -186,21 +293,23 @@ wildcard_constraints:
 
 
 def all_run_dirs():
-    return [run_dir(N, s) for N in NS for s in SEEDS]
+    return [run_dir(N, s, scene) for scene in SCENES for N in scene["N"] for s in SEEDS]
 
 
-def driver_settings(accuracy_settings=None):
-    """The driver options shared by every run (N and seed come from the wildcards); the
-    accuracy settings are the config's unless given (the stiff-limit grid)."""
-    acc = ACCURACY if accuracy_settings is None else accuracy_settings
+def driver_settings(accuracy_settings=None, scene=None):
+    """The driver options shared by every run of a scene (N and seed come from the
+    wildcards); the scene is the first unless given, its accuracy settings unless given (the
+    stiff-limit grid)."""
+    scene = SCENES[0] if scene is None else scene
+    acc = scene["accuracy"] if accuracy_settings is None else accuracy_settings
     args = [
-        f"--phi {config['phi']}",
-        f"--alpha {config['alpha']}",
+        f"--phi {scene['phi']}",
+        f"--alpha {scene['alpha']}",
         f"--kappa {acc['kappa']}",
         f"--steps-per-contact {acc['steps_per_contact']}",
         f"--calibrate {'yes' if acc['calibrate'] else 'no'}",
-        f"--tau-end {config['tau_end']}",
-        "--dump-tau " + " ".join(str(t) for t in config["dump_tau"]),
+        f"--tau-end {scene['tau_end']}",
+        "--dump-tau " + " ".join(str(t) for t in scene["dump_tau"]),
     ]
     if config.get("chunk_tau") is not None:
         args.append(f"--chunk-tau {config['chunk_tau']}")
@@ -234,17 +343,31 @@ def resolved_config():
 
     snapshot = dict(config)
     snapshot["resolved"] = {**ACCURACY, "N": NS, "seeds": SEEDS, "snakemake": snakemake_version}
+    if MULTI_SCENE:
+        snapshot["resolved"]["scenes"] = [
+            {"id": sc["id"], "phi": sc["phi"], "alpha": sc["alpha"], "N": sc["N"],
+             "tau_end": sc["tau_end"], "dump_tau": sc["dump_tau"], **sc["accuracy"]}
+            for sc in SCENES]
     return snapshot
+
+
+def run_figure_dirs():
+    """The per-run figure folders of figure_runs (first seed), of every scene holding the N."""
+    if not MULTI_SCENE:
+        return [f"{RESULTS}/figures/runs/N{N}_seed{SEEDS[0]}" for N in config.get("figure_runs", [])]
+    return [f"{scene['dir']}/figures/runs/N{N}_seed{SEEDS[0]}" for scene in SCENES
+            for N in config.get("figure_runs", []) if N in scene["N"]]
 
 
 def final_targets():
     targets = [
         f"{RESULTS}/config.yaml",
         f"{RESULTS}/summary.json",
-        f"{RESULTS}/figures/fig6_sweep.png",
-        f"{RESULTS}/figures/fig6_sweep.pdf",
     ]
-    targets += [f"{RESULTS}/figures/runs/N{N}_seed{SEEDS[0]}" for N in config.get("figure_runs", [])]
+    if not MULTI_SCENE:   # figure 6 is one N-sweep's (several scenes: their diagram)
+        targets += [f"{RESULTS}/figures/fig6_sweep.png", f"{RESULTS}/figures/fig6_sweep.pdf"]
+    targets += diagram_figure_files()
+    targets += run_figure_dirs()
     if config.get("theory_figures", True):
         targets.append(f"{RESULTS}/figures/theory")
     if config["stiff_limit"]["enabled"]:
@@ -291,6 +414,31 @@ def physics_numbers():
     starts a run made with other numbers over: --plugin-changed restart); a comment edit
     reruns nothing."""
     return {str(N): run_settings(N, min(SEEDS), ACCURACY).derived() for N in NS}
+
+
+def scene_physics_numbers(scene):
+    """physics_numbers() of one scene of `scenes:`."""
+    return {str(N): run_settings(N, min(SEEDS), scene["accuracy"], scene).derived()
+            for N in scene["N"]}
+
+
+def scene_settings_record(wildcards):
+    """The simulate record (driver options, plugin fingerprint, physics numbers) of one scene
+    of `scenes:`, one file per scene (rule simulate_scene)."""
+    scene = SCENE_BY_ID[wildcards.scene]
+    return settings_record(f"simulate_{scene['id']}", {
+        "driver": driver_settings(scene=scene), "plugin_fingerprint": _fingerprint(),
+        "physics": scene_physics_numbers(scene)})
+
+
+def diagram_figure_files():
+    """The stability diagram (analysis/figures/diagram_figures.py): k0 against alpha at each
+    phi; and k0 against phi at each alpha that has several phi (PNG + PDF each)."""
+    stems = ["stability_diagram"]
+    alphas = [sc["alpha"] for sc in SCENES]
+    if any(alphas.count(a) > 1 for a in alphas):
+        stems.append("stability_diagram_phi")
+    return [f"{RESULTS}/figures/{stem}.{ext}" for stem in stems for ext in ("png", "pdf")]
 
 
 def plugin_fingerprint_now():

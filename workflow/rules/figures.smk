@@ -9,7 +9,7 @@ localrules:
 rule theory_figures:
     input:
         code=ANALYSIS_CODE,
-        settings=settings_record("theory", {"phi": config["phi"], "alpha": config["alpha"],
+        settings=settings_record("theory", {"phi": SCENES[0]["phi"], "alpha": SCENES[0]["alpha"],
                                             "N": figure_N()}),
     output:
         report(
@@ -21,8 +21,8 @@ rule theory_figures:
     log:
         f"{RESULTS}/logs/figures/theory.log",
     params:
-        phi=config["phi"],
-        alpha=config["alpha"],
+        phi=SCENES[0]["phi"],     # several scenes: the first one's
+        alpha=SCENES[0]["alpha"],
         N=figure_N(),
         py=PY,
     shell:
@@ -74,3 +74,51 @@ rule sweep_figures:
     shell:
         "{params.py} -m analysis.figures.sweep_figures --summary {input.summary}"
         " --runs {params.runs} --out {params.stem} > {log} 2>&1"
+
+
+localrules:
+    diagram_figures,
+
+
+rule diagram_figures:
+    # the stability diagram from summary.json "scenes" (one scene too: its column of sizes)
+    input:
+        summary=f"{RESULTS}/summary.json",
+        code=ANALYSIS_CODE,
+    output:
+        png=report(
+            f"{RESULTS}/figures/stability_diagram.png",
+            caption="../report/stability_diagram.rst",
+            category="Stability diagram",
+        ),
+        pdf=f"{RESULTS}/figures/stability_diagram.pdf",
+        extra=diagram_figure_files()[2:],    # k0 against phi, when an alpha has several phi
+    log:
+        f"{RESULTS}/logs/figures/stability_diagram.log",
+    params:
+        stem=lambda wc, output: output.png[: -len(".png")],
+        py=PY,
+    shell:
+        "{params.py} -m analysis.figures.diagram_figures --summary {input.summary}"
+        " --out {params.stem} > {log} 2>&1"
+
+
+if MULTI_SCENE:
+    use rule run_figures as run_figures_scene with:
+        input:
+            marker=f"{RESULTS}/scenes/{{scene}}/runs/N{{N}}/seed{{seed}}/run.complete",
+            analysis=f"{RESULTS}/scenes/{{scene}}/runs/N{{N}}/seed{{seed}}/analysis.json",
+            code=ANALYSIS_CODE,
+        output:
+            report(
+                directory(f"{RESULTS}/scenes/{{scene}}/figures/runs/N{{N}}_seed{{seed}}"),
+                patterns=["{name}.png"],
+                caption="../report/run_figures.rst",
+                category="Runs",
+                subcategory="{scene}, N = {N}, seed {seed}",
+            ),
+        log:
+            f"{RESULTS}/logs/figures/{{scene}}/N{{N}}_seed{{seed}}.log",
+        params:
+            run=lambda wc: run_dir(wc.N, wc.seed, SCENE_BY_ID[wc.scene]),
+            py=PY,

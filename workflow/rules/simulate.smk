@@ -42,3 +42,26 @@ rule simulate:
         " && grep -Eq '\"status\"[[:space:]]*:[[:space:]]*\"complete\"' {params.run}/run.json"
         " && echo complete > {output.marker}"
         " || {{ echo 'simulate: driver failed or run.json not complete (rerun to resume)' >> {log}; exit 1; }}"
+
+
+if MULTI_SCENE:
+    # `scenes:` (common.smk): the same driver command per scene, its runs under
+    # <results>/scenes/<id>/runs/, each scene's settings in its own record (common.smk,
+    # scene_settings_record: a scene added to the config reruns nothing of the others).
+    wildcard_constraints:
+        scene=r"phi[0-9.e+-]+_alpha[0-9.e+-]+",
+
+    use rule simulate as simulate_scene with:
+        input:
+            built=ancient(PLUGIN_BUILT),
+            settings=scene_settings_record,
+        output:
+            marker=f"{RESULTS}/scenes/{{scene}}/runs/N{{N}}/seed{{seed}}/run.complete",
+        log:
+            f"{RESULTS}/logs/simulate/{{scene}}/N{{N}}_seed{{seed}}.log",
+        params:
+            run=lambda wc: run_dir(wc.N, wc.seed, SCENE_BY_ID[wc.scene]),
+            settings=lambda wc: driver_settings(scene=SCENE_BY_ID[wc.scene]),
+            plugin=PLUGIN,
+            mpi=mpi_prefix,
+            py=PY,

@@ -9,6 +9,35 @@ description: >
   resolution n_c = t_c/dt.
 type: object
 additionalProperties: false
+
+$defs:
+  scene:
+    type: object
+    additionalProperties: false
+    required: [phi, alpha]
+    properties:
+      phi: {type: number, exclusiveMinimum: 0, maximum: 0.75, description: "Area fraction, in (0, 0.75]."}
+      alpha: {type: number, exclusiveMinimum: 0, maximum: 1, description: "Restitution, in (0, 1]; (0, 1) with N auto."}
+      N:
+        # a list (the array keywords) or the word auto (pattern: strings only)
+        type: [array, string]
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 2}
+        pattern: "^auto$"
+        description: List of sizes (each >= 2) or auto.
+      tau_end: {type: number, exclusiveMinimum: 0, description: "Run length in tau, > 0."}
+      dump_tau:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, exclusiveMinimum: 0}
+        description: Dump times, each in (0, tau_end].
+      preset: {type: [string, "null"], enum: [null, fast, balanced, precise], description: "Accuracy preset of this scene (wins over kappa, steps_per_contact, calibrate). A scene without preset that sets any of kappa, steps_per_contact, calibrate takes those over the top-level values, and the top-level preset does not apply to it; a scene that sets none has the top-level accuracy."}
+      kappa: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "Contact fraction, in (0, 0.1]."}
+      steps_per_contact: {type: integer, minimum: 5, description: "Steps per contact, >= 5."}
+      calibrate: {type: boolean, description: "Dashpot calibrated to the time step."}
+
 required: [results, N, seeds, phi, alpha, kappa, steps_per_contact, tau_end, dump_tau, ranks, launcher]
 
 properties:
@@ -20,11 +49,46 @@ properties:
       run, or --directory; or absolute). Everything the pipeline writes goes below it. It keeps
       one set of run settings: runs recorded there with other settings are refused at plan time.
   N:
-    type: array
+    # a list (the array keywords apply) or the word auto (pattern applies to strings only)
+    type: [array, string]
     minItems: 1
     uniqueItems: true
     items: {type: integer, minimum: 2}
-    description: Numbers of disks, one simulation per N and seed (phi fixed, so the box side grows as N^(1/2)).
+    pattern: "^auto$"
+    description: >
+      Numbers of disks, one simulation per N and seed (phi fixed, so the box side grows as
+      N^(1/2)); or auto: sizes picked from the theory's window at (phi, alpha) by the rule of
+      auto_N (analysis/regimes.py auto_sizes).
+  scenes:
+    type: array
+    minItems: 1
+    items: {$ref: "#/$defs/scene"}
+    description: >
+      Several (phi, alpha) scenes, each an N-sweep at fixed phi and alpha (the stability
+      diagram, docs/stability-diagram.md). Absent (the default): one scene of the top-level
+      phi, alpha and N, with the runs in <results>/runs/N<N>/seed<seed>. Given: each scene's
+      runs in <results>/scenes/phi<phi>_alpha<alpha>/runs/N<N>/seed<seed>; a key a scene does
+      not set is the top-level one (N, tau_end, dump_tau, preset, kappa, steps_per_contact,
+      calibrate); every scene has the top-level seeds. One <results>/summary.json covers
+      every scene.
+  auto_N:
+    type: object
+    additionalProperties: false
+    description: >
+      The rule of N auto (analysis/regimes.py auto_sizes). With N_shear, N_heat the sizes at
+      which k0 = 2 pi/L equals k*_perp(phi, alpha) and k*_H(phi, alpha) (analysis/theory.py
+      size_window) and m = 1.15 the margin in k0 (m^2 in N: near a threshold the growth rate
+      D(k0^2 - k*^2) vanishes and a finite run cannot decide): n_inside sizes geometrically
+      spaced over [N_shear m^2, N_heat / m^2] (theory: the shear state), n_above over
+      [N_min, N_shear / m^2] (homogeneous), n_below over [N_heat m^2, N_max] (clusters); N_max
+      is the cost bound. Sizes an interval cannot hold are left out (printed at plan time);
+      a scene with no size inside the window is refused.
+    properties:
+      n_inside: {type: integer, minimum: 1, description: "Sizes inside the window (>= 1)."}
+      n_above: {type: integer, minimum: 0, description: "Sizes with k0 above k*_perp (>= 0)."}
+      n_below: {type: integer, minimum: 0, description: "Sizes with k0 below k*_H (>= 0)."}
+      N_min: {type: integer, minimum: 2, description: "Smallest size (>= 2)."}
+      N_max: {type: integer, minimum: 3, description: "Largest size (the cost bound, > N_min)."}
   seeds:
     type: array
     minItems: 1
