@@ -413,8 +413,9 @@ def _viscosity(run_dir, settings, frames, N, phi, alpha, tau_fit_min, window_tau
                    "sem": viscosity.D_perp_from_decay_rate(decay_rate["sem"] or 0.0, L)}
         out["D_perp_from_decay_rate"] = entry(
             D_decay["value"], sem=D_decay["sem"], window=decay_rate.get("window"),
-            window_of="tau", theory=theory.D_perp(phi), theory_label="Enskog D⊥",
-            label="r/(2k0²): the D⊥ the decay rate of T̄ reads as (σ² per collision)")
+            window_of="tau",
+            label=f"r/(2k0²): the D⊥ the decay rate of T̄ reads as (σ² per collision; zeroth "
+                  f"order: Enskog's {theory.D_perp(phi):.3f}, the gap of T_decay_rate)")
     out["D_perp_measured_viscosity"] = entry(
         measured.D_perp, window=window, window_of="tau",
         theory=None if D_decay is None else D_decay["value"],

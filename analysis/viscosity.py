@@ -241,6 +241,7 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
         sums = {"P_gamma": 0.0, "gamma2": 0.0, **{name: 0.0 for name in models}}
         trace = []
         acc = {k: np.zeros(n_strips) for k in ("counts", "T", "rate", "kin", "col")}
+        valid = np.zeros(n_strips)
         collisions_start = _collisions(lmp)
         sim_time = 0.0
         x, v = _state(lmp, N)
@@ -256,16 +257,22 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
             T = 0.5 * (before.temperature + after.temperature)
             rate = 0.5 * (before.shear_rate + after.shear_rate)
             kinetic = 0.5 * (before.kinetic_stress + after.kinetic_stress)
-            total = kinetic + collisional
-            sums["P_gamma"] += float(np.sum(-total * rate))
-            trace.append((float(np.sum(-kinetic * rate)), float(np.sum(-collisional * rate)),
-                          float(np.sum(rate ** 2))))
-            sums["gamma2"] += float(np.sum(rate ** 2))
+            # a strip with < 2 disks at either end has no temperature: left out of this
+            # segment's sums (small N: ~6 disks per strip at N = 100)
+            ok = np.isfinite(T)
+            total = np.where(ok, kinetic + collisional, 0.0)
+            rate_ok = np.where(ok, rate, 0.0)
+            sums["P_gamma"] += float(np.sum(-total * rate_ok))
+            trace.append((float(np.sum(-np.where(ok, kinetic, 0.0) * rate_ok)),
+                          float(np.sum(-np.where(ok, collisional, 0.0) * rate_ok)),
+                          float(np.sum(rate_ok ** 2))))
+            sums["gamma2"] += float(np.sum(rate_ok ** 2))
             n_local = counts / (h * L)
             for name, model in models.items():
-                sums[name] += float(np.sum(model(n_local, T, rate) * rate ** 2))
+                sums[name] += float(np.sum(model(n_local[ok], T[ok], rate[ok]) * rate[ok] ** 2))
             for key, value in zip(acc, (counts, T, rate, kinetic, collisional)):
-                acc[key] += value
+                acc[key] += value if key == "counts" else np.where(ok, value, 0.0)
+            valid += ok
             # rescale to T̄ = T_ref, as the driver does between its chunks
             factor = math.sqrt(T_ref / after.T_bar)
             v[:, :2] *= factor
@@ -273,7 +280,9 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
         collisions = _collisions(lmp) - collisions_start
     finally:
         lmp.close()
-    mean = {k: a / segments for k, a in acc.items()}
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = {k: a / segments if k == "counts" else np.where(valid > 0, a / valid, np.nan)
+                for k, a in acc.items()}
     return Window(tau=float(frame.tau), phase=float(shear.phase.value), flow_axis=flow_axis,
                   counts=mean["counts"], temperature=mean["T"], shear_rate=mean["rate"],
                   kinetic_stress=mean["kin"], collisional_stress=mean["col"],
@@ -390,15 +399,15 @@ class ShearViscosity:
             n = w.counts / (self.L ** 2 / self.n_strips)
             omega = theory.collision_frequency(n * np.pi / 4, w.temperature)
             a = np.abs(w.shear_rate) / omega
-            return float(np.sum(a * w.shear_rate ** 2) / np.sum(w.shear_rate ** 2))
+            return float(np.nansum(a * w.shear_rate ** 2) / np.nansum(w.shear_rate ** 2))
         return self._per_window(one)
 
     @property
     def kinetic_fraction(self) -> fits.Estimate:
         """The kinetic part's share of the mode-weighted stress."""
         return self._per_window(lambda w: float(
-            np.sum(-w.kinetic_stress * w.shear_rate)
-            / np.sum(-(w.kinetic_stress + w.collisional_stress) * w.shear_rate)))
+            np.nansum(-w.kinetic_stress * w.shear_rate)
+            / np.nansum(-(w.kinetic_stress + w.collisional_stress) * w.shear_rate)))
 
     def strips(self) -> dict:
         """Per strip, in the frame of the shear phase ψ = k0 s + θ (binned as the strips):
@@ -417,7 +426,7 @@ class ShearViscosity:
             n = w.counts / (h * self.L)
             P = w.kinetic_stress + w.collisional_stress
             eta_eff = -P / w.shear_rate
-            steep = np.abs(w.shear_rate) > STEEP_FRACTION * np.abs(w.shear_rate).max()
+            steep = np.abs(w.shear_rate) > STEEP_FRACTION * np.nanmax(np.abs(w.shear_rate))
             omega = theory.collision_frequency(n * np.pi / 4, w.temperature)
             row = {"n_over_n_bar": n / (self.N / self.L ** 2),
                    "T_over_T_bar": w.temperature / w.T_bar,
@@ -443,10 +452,10 @@ class ShearViscosity:
         h = self.L / self.n_strips
 
         def one(w):
-            steep = np.abs(w.shear_rate) > STEEP_FRACTION * np.abs(w.shear_rate).max()
+            steep = np.abs(w.shear_rate) > STEEP_FRACTION * np.nanmax(np.abs(w.shear_rate))
             n = w.counts / (h * self.L)
             eta = -(w.kinetic_stress + w.collisional_stress) / w.shear_rate
-            return float(np.mean((eta / model_fn(n, w.temperature, w.shear_rate))[steep]))
+            return float(np.nanmean((eta / model_fn(n, w.temperature, w.shear_rate))[steep]))
         return self._per_window(one)
 
 

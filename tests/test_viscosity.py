@@ -176,3 +176,20 @@ def test_stress_viscosity_reproduces_the_decay_of_an_elastic_shear_wave():
     print("elastic shear wave D_perp: stress", stress, "decay", decay)
     assert abs(stress.mean() - decay.mean()) < 3 * sem, (stress, decay)
     assert sem < 0.05       # the test can fail: the two differ by more than 0.15 if biased
+
+
+def test_a_strip_without_disks_is_left_out_of_the_window():
+    # small N: a strip that empties has no temperature; the window's sums leave it out
+    # instead of failing on NaN (here a 10 × 10 lattice in 16 strips: ~6 strips start empty)
+    pytest.importorskip("lammps")
+    from analysis.reading import Frame
+
+    settings = _gas_settings(100, 0.4, 0.85)
+    positions, velocities = _lattice_gas(np.random.default_rng(4), settings)
+    L_box = settings["L"]
+    frame = Frame(positions=positions, velocities=velocities, ids=np.arange(1, 101),
+                  box_length=L_box, step=0, tau=200.0, lam=1.0)
+    window = viscosity.run_window(frame, settings, n_strips=16, window_tau=0.5)
+    assert np.isnan(window.temperature).any() or (window.counts < 2).any()
+    assert np.isfinite(window.mode_sums["P_gamma"]) and window.mode_sums["gamma2"] > 0
+    assert all(np.isfinite(v) for v in window.mode_sums.values())
