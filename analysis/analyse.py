@@ -401,7 +401,8 @@ def _viscosity(run_dir, settings, frames, N, phi, alpha, tau_fit_min, window_tau
     at = f"{len(measured.windows)} late dumps, {window_tau:g} collisions per particle each"
     out = {}
     for model, label in (("garzo_dufty", "Garzó–Dufty η"), ("elastic_enskog", "Enskog (α = 1) η"),
-                         ("non_newtonian", "USF Grad/BGK η(ã)")):
+                         ("non_newtonian", "USF Grad/BGK η(ã)"),
+                         ("non_newtonian_kinetic", "USF Grad/BGK η(ã) on η − d/(d+2)η_b")):
         out[f"viscosity_ratio_{model}"] = entry(
             measured.viscosity_ratio(model), window=window, window_of="tau", theory=1.0,
             theory_label=f"{label} at the strips' n, T",

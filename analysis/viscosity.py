@@ -28,7 +28,10 @@ Compared, strip by strip at the strip's n and T:
   paper's text could not be read here (no access beyond abstracts); the cubic is re-derived from
   the Grad/BGK moment equations, where the shear rate enters only through the thermostat that
   balances viscous heating, and it is applied to the whole Enskog η (at φ = 0.4 collisional
-  transfer is most of η and thins less), so it bounds the shear thinning from above.
+  transfer is most of η and thins less), so it bounds the shear thinning from above;
+  "non_newtonian_kinetic" applies it to η − d/(d+2)η_b only, the part of Enskog's η that follows
+  the kinetic stress (η_b's term is the collisional transfer of a local-equilibrium pair
+  distribution: it does not depend on the velocity distribution's anisotropy).
 
 The shear mode feels the viscosity weighted by γ̇²: projecting ∂y(η ∂y u) on cos(k0y + θ)
 gives the rate k0²·2⟨η sin²(k0y + θ)⟩/(m n̄). Hence the summary numbers
@@ -38,7 +41,7 @@ and the effective D⊥ = η_mode/(m n̄ ω̄), ω̄ the collision rate per parti
 r = 2x = 2D⊥k0², docs/hydrodynamics.md). Errors: the scatter between dumps (one dump's window is
 one sample). Nothing is fitted to the answer.
 
-    python -m analysis.viscosity RUN [RUN ...]
+    python -m analysis.viscosity RUN [RUN ...] [--phase-table]   (mean ± s.e. over the runs)
 """
 from __future__ import annotations
 
@@ -47,6 +50,7 @@ import json
 import math
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -307,8 +311,17 @@ def _models(alpha):
         a_tilde = np.abs(rate) * c.shear_viscosity / c.pressure
         return c.shear_viscosity * bgk_viscosity_factor(a_tilde)
 
+    def non_newtonian_kinetic(n, T, rate):
+        # the USF factor on the part of η that follows the kinetic stress only: Enskog's
+        # η = η_k[1 + 2^{d−1}φχ(1+α)/(d+2)] + d/(d+2)·η_b, the last term the collisional
+        # transfer of a local-equilibrium pair distribution, which does not thin
+        c = transport.coefficients(phi_of(n), T, alpha, transport.GARZO_DUFTY)
+        a_tilde = np.abs(rate) * c.shear_viscosity / c.pressure
+        maxwellian = D / (D + 2.0) * c.bulk_viscosity
+        return (c.shear_viscosity - maxwellian) * bgk_viscosity_factor(a_tilde) + maxwellian
+
     return {"garzo_dufty": garzo_dufty, "elastic_enskog": elastic_enskog,
-            "non_newtonian": non_newtonian}
+            "non_newtonian": non_newtonian, "non_newtonian_kinetic": non_newtonian_kinetic}
 
 
 # --------------------------------------------------------------------------------------------
@@ -411,7 +424,7 @@ class ShearViscosity:
 
     def strips(self) -> dict:
         """Per strip, in the frame of the shear phase ψ = k0 s + θ (binned as the strips):
-        n/n̄, T/T̄, a*, η_eff/η_GD, η_eff/η_elastic-Enskog, η_eff/η_USF, mean and sem over the
+        n/n̄, T/T̄, a*, η_eff/η_GD, η_eff/η_elastic-Enskog, η_eff/η_USF (both variants), mean and sem over the
         windows. Strips with |γ̇| < STEEP_FRACTION·max are kept but flagged (steep False)."""
         models = _models(self.alpha)
         h = self.L / self.n_strips
@@ -419,7 +432,7 @@ class ShearViscosity:
         columns = {k: [[] for _ in range(self.n_strips)] for k in
                    ("n_over_n_bar", "T_over_T_bar", "reduced_shear_rate",
                     "eta_over_garzo_dufty", "eta_over_elastic_enskog", "eta_over_non_newtonian",
-                    "steep")}
+                    "eta_over_non_newtonian_kinetic", "steep")}
         for w in self._need():
             centres = (np.arange(self.n_strips) + 0.5) * h
             psi = np.angle(np.exp(1j * (self.k0 * centres + w.phase)))
@@ -464,6 +477,32 @@ def D_perp_from_decay_rate(rate, L):
     return rate / (2.0 * (2 * np.pi / L) ** 2)
 
 
+MODELS = ("garzo_dufty", "elastic_enskog", "non_newtonian", "non_newtonian_kinetic")
+PHASE_COLUMNS = (("n_over_n_bar", "n/n̄"), ("T_over_T_bar", "T/T̄"), ("reduced_shear_rate", "a*"),
+                 ("eta_over_garzo_dufty", "η_eff/η_GD"),
+                 ("eta_over_elastic_enskog", "η_eff/η_Enskog"),
+                 ("eta_over_non_newtonian", "η_eff/η_USF"),
+                 ("eta_over_non_newtonian_kinetic", "η_eff/η_USF,kin"))
+
+
+def _decay_D(run, L):
+    """r/(2k0²) from the run's analysis.json T_decay_rate, None without one."""
+    try:
+        rate = json.loads((Path(run) / "analysis.json").read_text())["T_decay_rate"]["value"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return None if rate is None else D_perp_from_decay_rate(rate, L)
+
+
+def _over_runs(values):
+    values = np.array([v for v in values if v is not None and np.isfinite(v)], dtype=float)
+    if values.size == 0:
+        return "—"
+    if values.size == 1:
+        return f"{values[0]:.3f}"
+    return f"{values.mean():.3f} ± {values.std(ddof=1) / math.sqrt(values.size):.3f}"
+
+
 def main(argv=None):
     import time
 
@@ -474,11 +513,15 @@ def main(argv=None):
     parser.add_argument("--sample-tau", type=float, default=SAMPLE_TAU)
     parser.add_argument("--strips", type=int, default=PROFILE_BINS)
     parser.add_argument("--json", action="store_true", help="print one JSON object per run")
+    parser.add_argument("--phase-table", action="store_true",
+                        help="also print the per-strip table over the runs, binned by the "
+                             "shear phase (markdown)")
     args = parser.parse_args(argv)
     try:
         ShearViscosity(args.strips, args.window_tau, args.sample_tau)
     except ValueError as error:
         parser.error(str(error))
+    done = []
     for run in args.run_dirs:
         start = time.perf_counter()
         try:
@@ -487,10 +530,12 @@ def main(argv=None):
             print(f"{run}: skipped ({error})", file=sys.stderr)
             continue
         seconds = time.perf_counter() - start
-        row = {"run": run, "dumps": len(v.windows),
-               **{f"eta_over_{m}": v.viscosity_ratio(m).as_dict()
-                  for m in ("garzo_dufty", "elastic_enskog", "non_newtonian")},
-               "D_perp": v.D_perp.as_dict(), "reduced_shear_rate": v.reduced_shear_rate.as_dict(),
+        D_decay = _decay_D(run, v.L)
+        done.append((v, D_decay))
+        row = {"run": run, "N": v.N, "dumps": len(v.windows),
+               **{f"eta_over_{m}": v.viscosity_ratio(m).as_dict() for m in MODELS},
+               "D_perp": v.D_perp.as_dict(), "D_perp_from_decay_rate": D_decay,
+               "reduced_shear_rate": v.reduced_shear_rate.as_dict(),
                "kinetic_fraction": v.kinetic_fraction.as_dict(), "seconds": round(seconds, 2)}
         if args.json:
             print(json.dumps(row))
@@ -498,8 +543,26 @@ def main(argv=None):
             print(f"{run}: {len(v.windows)} dumps, {seconds:.1f} s; η_eff/η_GD "
                   f"{_fmt(v.viscosity_ratio('garzo_dufty'))}, /η_Enskog(α=1) "
                   f"{_fmt(v.viscosity_ratio('elastic_enskog'))}, /η_USF "
-                  f"{_fmt(v.viscosity_ratio('non_newtonian'))}; D⊥ {_fmt(v.D_perp)}; a* "
+                  f"{_fmt(v.viscosity_ratio('non_newtonian'))}, /η_USF(kinetic part) "
+                  f"{_fmt(v.viscosity_ratio('non_newtonian_kinetic'))}; D⊥ {_fmt(v.D_perp)} "
+                  f"(decay rate: {'—' if D_decay is None else f'{D_decay:.4f}'}); a* "
                   f"{_fmt(v.reduced_shear_rate)}; kinetic share {_fmt(v.kinetic_fraction)}")
+    if len(done) >= 2 and not args.json:
+        print(f"mean ± s.e. over the {len(done)} runs: " + "; ".join(
+            [f"η_eff/η_{m} {_over_runs([v.viscosity_ratio(m).value for v, _ in done])}"
+             for m in MODELS]
+            + [f"D⊥ {_over_runs([v.D_perp.value for v, _ in done])}",
+               f"r/(2k0²) {_over_runs([d for _, d in done])}",
+               f"a* {_over_runs([v.reduced_shear_rate.value for v, _ in done])}",
+               f"kinetic share {_over_runs([v.kinetic_fraction.value for v, _ in done])}"]))
+    if args.phase_table and done:
+        tables = [v.strips() for v, _ in done]
+        print("| ψ (rad) | " + " | ".join(name for _, name in PHASE_COLUMNS) + " | steep |")
+        print("|---" * (len(PHASE_COLUMNS) + 2) + "|")
+        for j, psi in enumerate(tables[0]["psi"]):
+            cells = [_over_runs([t[key][j] for t in tables]) for key, _ in PHASE_COLUMNS]
+            steep = _over_runs([t["steep"][j] for t in tables])
+            print(f"| {psi:+.2f} | " + " | ".join(cells) + f" | {steep} |")
 
 
 def _fmt(e):

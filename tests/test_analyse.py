@@ -267,7 +267,8 @@ def test_viscosity_group_entries_from_a_lammps_gas():
     decay = {"value": 0.0170, "sem": 0.0005, "window": [200.0, 300.0]}
     out = analyse._viscosity(None, settings, frames, 400, 0.4, 1.0, 200.0, 2.0, decay)
     for key in ("viscosity_ratio_garzo_dufty", "viscosity_ratio_elastic_enskog",
-                "viscosity_ratio_non_newtonian", "D_perp_measured_viscosity",
+                "viscosity_ratio_non_newtonian", "viscosity_ratio_non_newtonian_kinetic",
+                "D_perp_measured_viscosity",
                 "D_perp_from_decay_rate", "reduced_shear_rate", "viscosity_kinetic_fraction"):
         assert analyse.is_entry(out[key]) and out[key]["window"] == [200.0, 300.0], key
     D = out["D_perp_from_decay_rate"]["value"]

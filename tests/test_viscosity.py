@@ -193,3 +193,38 @@ def test_a_strip_without_disks_is_left_out_of_the_window():
     assert np.isnan(window.temperature).any() or (window.counts < 2).any()
     assert np.isfinite(window.mode_sums["P_gamma"]) and window.mode_sums["gamma2"] > 0
     assert all(np.isfinite(v) for v in window.mode_sums.values())
+
+
+def _write_gas_run(path, settings, seeds=(21, 22), taus=(200.0, 300.0)):
+    """A run folder (run.json, dumps/) holding elastic shear-wave gases as its 'late dumps'."""
+    import json
+
+    from test_analyse import _write_dump
+
+    (path / "dumps").mkdir(parents=True)
+    (path / "run.json").write_text(json.dumps(settings))
+    table = ["file,step,tau,t,lambda,E"]
+    for step, (seed, tau) in enumerate(zip(seeds, taus), start=1):
+        x, v = _shear_wave_gas(seed, settings)
+        name = f"tau_{tau:08.2f}.dump"
+        _write_dump(path / "dumps" / name, step, settings["L"], x, v)
+        table.append(f"{name},{step},{tau},{tau},1,{0.5 * np.mean(np.sum(v ** 2, 1))}")
+    (path / "dumps" / "frames.csv").write_text("\n".join(table) + "\n")
+    return path
+
+
+def test_cli_measures_a_run_folder_and_summarises_over_runs(tmp_path, capsys):
+    pytest.importorskip("lammps")
+    settings = _gas_settings(400, 0.4, 1.0)
+    runs = [_write_gas_run(tmp_path / f"run{i}", settings, seeds=(21 + 2 * i, 22 + 2 * i))
+            for i in range(2)]
+    viscosity.main([str(r) for r in runs] + ["--window-tau", "1", "--phase-table"])
+    out = capsys.readouterr().out
+    assert out.count("2 dumps") == 2 and "mean ± s.e. over the 2 runs" in out
+    assert "| ψ (rad) | n/n̄ |" in out and out.count("\n| +") + out.count("\n| -") == 16
+    # a folder with one late dump is skipped with the reason, the others still measured
+    short = _write_gas_run(tmp_path / "short", settings, seeds=(30,), taus=(250.0,))
+    viscosity.main([str(short), str(runs[0]), "--window-tau", "1", "--json"])
+    captured = capsys.readouterr()
+    assert "skipped (1 dumps with τ >= 200" in captured.err
+    assert captured.out.count('"dumps": 2') == 1
