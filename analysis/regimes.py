@@ -226,16 +226,47 @@ def classify_run(run_dir, late_from=LATE_FROM) -> RegimeMeasurement:
     return classify_frames([f for f in frames if f.tau >= late_from * frames[-1].tau])
 
 
+def format_scenes(summary) -> str:
+    """summary.json "scenes" (analysis/sweep.py) as a table, one row per (φ, α, N), and the
+    agreement count."""
+    lines = [f"{'phi':>4} {'alpha':>5} {'N':>5} {'k0':>6} {'k*perp':>6} {'k*H':>6} "
+             f"{'theory':>11} {'measured':>11} {'seeds':>23} {'A/v0':>6} {'>A_thr':>6} "
+             f"{'f_cl':>6} {'>f_thr':>6}"]
+    for e in summary["scenes"]:
+        seeds = ",".join(str(r) for r in e.get("regime_seeds", []))
+        numbers = " ".join(f"{e[k]:6.3f}" if e.get(k) is not None else f"{'-':>6}"
+                           for k in ("shear_amplitude_over_v0", "shear_threshold",
+                                     "cluster_fraction", "cluster_threshold"))
+        lines.append(f"{e['phi']:4.2f} {e['alpha']:5.2f} {e['N']:5d} {e['k0']:6.3f} "
+                     f"{e['kstar_perp']:6.3f} {e['kstar_H']:6.3f} {e['regime_theory']:>11} "
+                     f"{str(e['regime_measured']):>11} {seeds:>23} {numbers}")
+    agreement = summary["regime_agreement"]
+    lines.append(f"# agreement {agreement['agree']}/{agreement['total']}")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
-    """python -m analysis regimes RUN...: each run's measured regime beside the theory's."""
+    """python -m analysis regimes RUN...: each run's measured regime beside the theory's;
+    python -m analysis regimes --summary SUMMARY: the pipeline's scenes table."""
     import argparse
+    import json
+    from pathlib import Path
 
     from analysis import reading
 
     parser = argparse.ArgumentParser(prog="python -m analysis regimes",
                                      description="measured regime (late dumps) beside theory")
-    parser.add_argument("runs", nargs="+", help="run folders")
+    parser.add_argument("runs", nargs="*", help="run folders")
+    parser.add_argument("--summary", help="a pipeline summary.json: print its scenes table")
     args = parser.parse_args(argv)
+    if args.summary:
+        summary = json.loads(Path(args.summary).read_text())
+        if "scenes" not in summary:
+            parser.error(f"{args.summary} has no \"scenes\" (written by analysis/sweep.py)")
+        print(format_scenes(summary))
+        return 0
+    if not args.runs:
+        parser.error("give run folders or --summary")
     print(f"{'run':<30} {'N':>5} {'alpha':>5} {'theory':>11} {'measured':>11} {'A/v0':>6} "
           f"{'A_thr':>6} {'f_cl':>6} {'f_thr':>6}")
     for run in args.runs:

@@ -168,3 +168,24 @@ def test_classify_frames_averages_the_amplitude(synthetic_run):
         pytest.approx(each[-1])
     with pytest.raises(ValueError, match="late_from"):
         regimes.classify_run(synthetic_run.path, late_from=1.5)
+
+
+def test_command_prints_the_scenes_table_of_a_summary(tmp_path, capsys):
+    import json
+
+    entry = {"phi": 0.4, "alpha": 0.85, "N": 400, "regime_measured": "shear",
+             "regime_theory": "shear", "k0": 0.224, "kstar_perp": 0.452, "kstar_H": 0.190,
+             "regime_seeds": ["shear", "shear"], "shear_amplitude_over_v0": 2.5,
+             "shear_threshold": 0.191, "cluster_fraction": 0.0, "cluster_threshold": 0.06}
+    summary = tmp_path / "summary.json"
+    summary.write_text(json.dumps({"scenes": [entry, {**entry, "N": 2000,
+                                                      "regime_theory": "clusters"}],
+                                   "regime_agreement": {"agree": 1, "total": 2}}))
+    assert regimes.main(["--summary", str(summary)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 4 and out[-1] == "# agreement 1/2"
+    assert out[1].split()[:8] == ["0.40", "0.85", "400", "0.224", "0.452", "0.190", "shear",
+                                  "shear"]
+    assert "shear,shear" in out[2] and "clusters" in out[2]
+    with pytest.raises(SystemExit):
+        regimes.main([])          # neither runs nor a summary
