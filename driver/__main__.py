@@ -59,7 +59,6 @@ def _help(name: str, default) -> str:
 
 
 def _parser() -> argparse.ArgumentParser:
-    defaults = RunSettings()
     parser = argparse.ArgumentParser(prog="python -m driver",
                                      description="Freely cooling inelastic hard disks in LAMMPS")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -67,6 +66,22 @@ def _parser() -> argparse.ArgumentParser:
                    add_help=False)
     run = sub.add_parser("run", help="run (or resume) one freely cooling gas into a folder")
     run.add_argument("--out", required=True, help="run folder (created; resumed if it exists)")
+    plain = sub.add_parser("lmp-command", help="write the initial state to a data file and print "
+                                                "the plain lmp command that runs the scene")
+    plain.add_argument("--data", required=True, help="LAMMPS data file to write the initial "
+                                                      "state to")
+    plain.add_argument("--go", choices=("yes", "bare"), default="yes",
+                       help="yes: the scene with fix ihs/rescale; bare: the same gas without it, "
+                            "--bare-steps steps in one run (the cost floor)")
+    plain.add_argument("--bare-steps", type=int, default=0, help="steps of --go bare")
+    _add_settings(run)
+    _add_settings(plain)
+    _add_run_options(run)
+    return parser
+
+
+def _add_settings(run) -> None:
+    defaults = RunSettings()
     for f in fields(RunSettings):
         flag = _FLAG_NAMES[f.name]
         default = getattr(defaults, f.name)
@@ -85,6 +100,9 @@ def _parser() -> argparse.ArgumentParser:
         else:
             kind = int if isinstance(default, int) and not isinstance(default, bool) else float
             run.add_argument(flag, type=kind, default=default, help=_help(f.name, default))
+
+
+def _add_run_options(run) -> None:
     run.add_argument("--no-rescale", action="store_true", help="same as --rescale none")
     run.add_argument("--progress-seconds", type=float, default=5.0,
                      help="wall-clock seconds between progress lines on stderr (default: 5)")
@@ -103,7 +121,6 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--ranks", type=int, default=None,
                      help="MPI ranks this run must have: refused if the MPI world size differs "
                           "(the pipeline passes its rank count)")
-    return parser
 
 
 def _yes_no(text: str) -> bool:
@@ -118,12 +135,42 @@ def _optional_float(text: str):
     return None if text.lower() == "none" else float(text)
 
 
+def lmp_command(settings: RunSettings, data: str, go: str = "yes", bare_steps: int = 0) -> str:
+    """The plain LAMMPS command of the scene (shell-quoted), after writing its initial state to
+    `data`: `lmp -in lammps_inputs/in.cooling_gas -var ...`, rescaling included (go bare: the
+    same scene without fix ihs/rescale for bare_steps steps)."""
+    import shlex
+    from pathlib import Path
+    from driver.plugin import plugin_path
+    from driver.scene import SCRIPT, script_variables, write_data_file
+    write_data_file(settings, Path(data))
+    variables = script_variables(settings, Path(plugin_path()), data=Path(data),
+                                 rescale=go != "bare", go=go)
+    if go == "bare":
+        variables["bare_steps"] = str(int(bare_steps))
+    lmp = Path(sys.executable).with_name("lmp")
+    words = [str(lmp), "-in", str(SCRIPT), "-nocite"]
+    for name, value in variables.items():
+        words += ["-var", name, value]
+    return shlex.join(words)
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv and argv[0] == "convergence":        # its own options: python -m driver convergence -h
         from driver.convergence import main as convergence_main
         return convergence_main(argv[1:])
     args = _parser().parse_args(argv)
+    if args.command == "lmp-command":
+        values = {f.name: getattr(args, f.name) for f in fields(RunSettings)}
+        values["dump_tau"] = tuple(values["dump_tau"])
+        try:
+            settings = RunSettings(**values)
+        except ValueError as error:
+            print(f"python -m driver lmp-command: {error}", file=sys.stderr)
+            return 2
+        print(lmp_command(settings, args.data, args.go, args.bare_steps))
+        return 0
     values = {f.name: getattr(args, f.name) for f in fields(RunSettings)}
     if args.no_rescale:
         values["rescale"] = "none"

@@ -32,6 +32,43 @@ def _lammps_number(x: float) -> str:
     return repr(float(x))      # shortest text that reads back to the same double
 
 
+def script_variables(settings: RunSettings, plugin: Path, restart: Path | None = None,
+                     data: Path | None = None, rescale: bool = True, go: str = "no") -> dict:
+    """The -var NAME VALUE pairs of lammps_inputs/in.cooling_gas for `settings` (its header
+    says what each is): the disks from Python (the driver), a restart file or a data file."""
+    start = "restart" if restart is not None else "data" if data is not None else "python"
+    return {
+        "plugin": str(plugin), "L": _lammps_number(settings.box_length),
+        "alpha": _lammps_number(settings.alpha), "tc": _lammps_number(settings.contact_time),
+        "sigma": _lammps_number(settings.diameter), "dt": _lammps_number(settings.dt),
+        "skin": _lammps_number(settings.skin), "start": start,
+        "restart": str(restart) if restart is not None else "none",
+        "data": str(data) if data is not None else "none",
+        "calibrate": "yes" if settings.calibrate else "no",
+        "rescale": "yes" if rescale else "no", "go": go,
+        # go bare: the same steps without fix ihs/rescale (the cost floor, docs/performance.md)
+        "bare_steps": "0", "bare_every": str(max(1, round(settings.chunk_tau
+                                                          * settings.steps_per_contact
+                                                          / settings.kappa))),
+        **fix_variables(settings),
+    }
+
+
+def write_data_file(settings: RunSettings, path: Path) -> None:
+    """The initial state of `settings` (driver.initial_state, as the driver's runs start) as a
+    LAMMPS data file (atom style atomic, velocities, %.17g: it reads back to the same doubles)."""
+    state = InitialState(settings.N, settings.phi, settings.seed).compute()
+    L = _lammps_number(settings.box_length)
+    lines = [f"freely cooling gas N = {settings.N}, phi = {settings.phi}, seed = {settings.seed} "
+             f"(driver.initial_state)", "", f"{settings.N} atoms", "1 atom types", "",
+             f"0 {L} xlo xhi", f"0 {L} ylo yhi", "-0.5 0.5 zlo zhi", "", "Masses", "", "1 1.0",
+             "", "Atoms # atomic", ""]
+    lines += [f"{i} 1 {x!r} {y!r} 0" for i, (x, y) in enumerate(state.positions.tolist(), 1)]
+    lines += ["", "Velocities", ""]
+    lines += [f"{i} {vx!r} {vy!r} 0" for i, (vx, vy) in enumerate(state.velocities.tolist(), 1)]
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
 class CoolingGasScene:
     """One LAMMPS instance holding the cooling gas of `settings`.
 
@@ -51,17 +88,7 @@ class CoolingGasScene:
         self.settings = settings
         self.comm = comm
         plugin = Path(plugin) if plugin is not None else find_plugin()
-        variables = {
-            "plugin": str(plugin), "L": _lammps_number(settings.box_length),
-            "alpha": _lammps_number(settings.alpha), "tc": _lammps_number(settings.contact_time),
-            "sigma": _lammps_number(settings.diameter), "dt": _lammps_number(settings.dt),
-            "skin": _lammps_number(settings.skin),
-            "start": "python" if restart is None else "restart",
-            "restart": str(restart) if restart is not None else "none", "data": "none",
-            "calibrate": "yes" if settings.calibrate else "no",
-            "rescale": "yes" if rescale else "no", "go": "no",
-            **fix_variables(settings),
-        }
+        variables = script_variables(settings, plugin, restart=restart, rescale=rescale)
         self.rescale = rescale
         cmdargs = ["-screen", "none", "-nocite"]
         cmdargs += ["-log", "none"] if restart is not None else ["-log", str(log_path)]
@@ -121,15 +148,14 @@ class CoolingGasScene:
 
     def take_rows(self) -> np.ndarray:
         """The rows the fix recorded (one per chunk end, columns driver.rescaling.FIX_COLUMNS)
-        since the last call, which forgets them."""
-        from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_ARRAY, LMP_TYPE_VECTOR
-        n = int(self.lmp.extract_fix("rescale", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR,
-                                     FIX_VECTOR.index("rows")))
-        rows = np.empty((n, len(FIX_COLUMNS)))
-        extract = self.lmp.extract_fix
-        for i in range(n):
-            for j in range(len(FIX_COLUMNS)):
-                rows[i, j] = extract("rescale", LMP_STYLE_GLOBAL, LMP_TYPE_ARRAY, i, j)
+        since the last call, which forgets them. (Read whole as the fix's local array: every
+        rank holds the same rows.)"""
+        from lammps import LMP_SIZE_ROWS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
+        n = int(self.lmp.extract_fix("rescale", LMP_STYLE_LOCAL, LMP_SIZE_ROWS))
+        rows = np.empty((0, len(FIX_COLUMNS)))
+        if n:
+            rows = np.array(self.lmp.numpy.extract_fix("rescale", LMP_STYLE_LOCAL,
+                                                       LMP_TYPE_ARRAY), copy=True)
         self.lmp.command("fix_modify rescale clear_rows yes")
         return rows
 

@@ -8,6 +8,7 @@
 #include "comm.h"
 #include "error.h"
 #include "force.h"
+#include "memory.h"
 #include "timer.h"
 #include "update.h"
 #include "utils.h"
@@ -36,7 +37,7 @@ FixIHSRescale::FixIHSRescale(LAMMPS *lmp, int narg, char **arg) :
     energy(0.0), last_kappa(std::numeric_limits<double>::quiet_NaN()), chunks(0),
     record_index(1), dump_index(0), chunk_start(0), next_event(0), watch(0), watch_target(0.0),
     started(0), finished(GOING), onsets_base(0.0), spring_base(0.0), halt_chunk(0),
-    halt_wall(NOT_SET), pair(nullptr), natoms(0.0)
+    halt_wall(NOT_SET), max_rows(0), pair(nullptr), natoms(0.0)
 {
   if (igroup != 0) error->all(FLERR, "fix ihs/rescale acts on every atom: use group all");
   nevery = 1;
@@ -50,6 +51,10 @@ FixIHSRescale::FixIHSRescale(LAMMPS *lmp, int narg, char **arg) :
   size_array_rows_variable = 1;
   size_array_cols = NCOLS;
   extarray = 0;
+  local_flag = 1;
+  size_local_rows = 0;
+  size_local_cols = NCOLS;
+  array_local = nullptr;
 
   auto positive = [&](int iarg, const char *key) {
     const double x = utils::numeric(FLERR, arg[iarg], false, lmp);
@@ -114,6 +119,11 @@ FixIHSRescale::FixIHSRescale(LAMMPS *lmp, int narg, char **arg) :
   if (tau_end < 0 && t_end < 0 && E_end < 0)
     error->all(FLERR, "fix ihs/rescale: give at least one stop criterion: tau_end, t_end or E_end");
   rate.start(rate0, smoothing_tau);
+}
+
+FixIHSRescale::~FixIHSRescale()
+{
+  memory->destroy(array_local);
 }
 
 int FixIHSRescale::setmask()
@@ -208,8 +218,12 @@ void FixIHSRescale::chunk_end(double new_onsets)
   const double row[NCOLS] = {static_cast<double>(step), clocks.time.value(), collisions,
                              dtau / (lambda_chunk * dt_sim), energy, clocks.log_lambda.value(),
                              last_kappa, clocks.dissipated.value()};
-  rows.insert(rows.end(), row, row + NCOLS);
-  size_array_rows = static_cast<int>(rows.size() / NCOLS);
+  if (size_array_rows == max_rows) {
+    max_rows = std::max(64, 2 * max_rows);
+    memory->grow(array_local, max_rows, NCOLS, "ihs/rescale:rows");
+  }
+  for (int j = 0; j < NCOLS; j++) array_local[size_array_rows][j] = row[j];
+  size_local_rows = ++size_array_rows;
 
   // a record is a row, not a dump: the chunk that ends within half a record spacing of it
   // has made it (else every undershoot, half the chunks, cost a chunk of a few steps)
@@ -351,10 +365,7 @@ int FixIHSRescale::modify_param(int narg, char **arg)
     return 2;
   }
   if (key == "clear_rows") {
-    if (utils::logical(FLERR, arg[1], false, lmp)) {
-      rows.clear();
-      size_array_rows = 0;
-    }
+    if (utils::logical(FLERR, arg[1], false, lmp)) size_array_rows = size_local_rows = 0;
     return 2;
   }
   return 0;
@@ -388,7 +399,7 @@ double FixIHSRescale::compute_vector(int n)
 double FixIHSRescale::compute_array(int i, int j)
 {
   if (i < 0 || i >= size_array_rows || j < 0 || j >= NCOLS) return 0.0;
-  return rows[static_cast<size_t>(i) * NCOLS + j];
+  return array_local[i][j];
 }
 
 // For other styles: pointers to the running values (dim 0), as compute_vector names them.

@@ -21,6 +21,7 @@ namespace LAMMPS_NS {
 class FixIHSRescale : public Fix {
  public:
   FixIHSRescale(class LAMMPS *, int, char **);
+  ~FixIHSRescale() override;
   int setmask() override;
   void init() override;
   void setup(int) override;
@@ -39,7 +40,8 @@ class FixIHSRescale : public Fix {
     V_KAPPA_MEAN, V_CHUNKS, V_FINISHED, V_ROWS, V_ENERGY_SIM, V_RATE_RATIO, V_DUMP_INDEX,
     V_RECORD_INDEX, NVECTOR
   };
-  // columns of the row buffer (compute_array): one row per chunk since the last clear_rows
+  // columns of the row buffer (compute_array, and the local array: the same rows on every rank,
+  // read whole from Python): one row per chunk since the last clear_rows
   enum { R_STEP, R_TIME, R_COLLISIONS, R_OMEGA, R_ENERGY, R_LOG_LAMBDA, R_KAPPA, R_DISSIPATED, NCOLS };
   // why the run is finished (f_ID[11]); 0 while it goes on
   enum { GOING = 0, TAU_END = 1, STALLED = 2, T_END = 3, E_END = 4 };
@@ -72,7 +74,7 @@ class FixIHSRescale : public Fix {
   double spring_base;          // spring energy held in contacts then (whole system, sim units)
   bigint halt_chunk;           // end the run at the chunk end that reaches this count (0: never)
   double halt_wall;            // end the run at the first chunk end after this MPI_Wtime (< 0: never)
-  std::vector<double> rows;
+  int max_rows;                // rows allocated in array_local
 
   class Pair *pair;
   double natoms;

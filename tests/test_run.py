@@ -68,9 +68,10 @@ def test_run_json_reports_the_plugins_spring_and_dashpot(short_run, tmp_path):
 
 
 def test_chunks_continue_as_one_run(tmp_path):
-    # scene.run is "run N pre no": a chunk carries on from the last step's forces, so a run
-    # split into 20 chunks is bitwise the unsplit one (a set-up per chunk would recompute the
-    # dashpot forces with the full-step velocity: ~1e-3 apart after 20 splits)
+    # scene.run is "run N pre no": a run carries on from the last step's forces, so a run
+    # split into 20 is bitwise the unsplit one (a set-up per split would recompute the dashpot
+    # forces with the full-step velocity: ~1e-3 apart after 20 splits). fix ihs/rescale
+    # rescales inside, at the same steps either way (tests/test_fix_rescale.py: stops)
     from mpi4py import MPI
     from driver.scene import CoolingGasScene
     s = RunSettings(N=100, seed=2, kappa=0.02, steps_per_contact=10)
@@ -89,14 +90,15 @@ def test_chunks_continue_as_one_run(tmp_path):
 def test_a_record_costs_one_chunk(short_run):
     # Records are rows, not dumps: a chunk that ends within half a spacing of its record has made
     # it. Past tau = 1 the records are chunk_tau apart: 12 up to tau = 4, each chunk ~12 pair
-    # collisions at N = 100, so undershooting by half a spacing is a ~2-sigma event. The exact
-    # targets (the dump at 4 and the end) may take up to 3 chunks each to close in on. Counting
-    # a record only when reached within 1/N cost 106 chunks here.
+    # collisions at N = 100, so undershooting by half a spacing is a ~2-sigma event. An exact
+    # target (the dump at 4 and the end) ends one chunk: fix ihs/rescale checks τ at every
+    # step of that chunk (the Python driver needed up to 3 chunks to close in on each).
+    # Counting a record only when reached within 1/N cost 106 chunks here.
     ts = read_table(short_run / "timeseries.csv")
     s = RunSettings(N=100, tau_end=4.0)
     records = [s.record_tau(i) for i in range(1, 1000) if 1.0 < s.record_tau(i) <= 4.0]
     rows = int(np.sum(ts["tau"] > 1.0 + 1e-9))
-    assert rows <= len(records) + 3 * 2, (rows, len(records))
+    assert rows <= len(records) + 1, (rows, len(records))
     assert rows >= len(records) - 1          # and records are not skipped (one may share its
                                              # chunk with the next, within half a spacing)
 
@@ -409,3 +411,45 @@ def test_run_json_records_the_measured_world_size_and_the_job(tmp_path):
     info = json.loads((tmp_path / "one" / "run.json").read_text())
     assert (info["ranks"], info["scheduler"], info["job_id"], info["job_name"]) == \
         (1, "none", "none", "none")
+
+
+def test_plain_lmp_runs_the_scene_as_the_driver_does(tmp_path):
+    # python -m driver lmp-command writes the initial state (a data file) and prints the plain
+    # `lmp -in lammps_inputs/in.cooling_gas -var ...` command: fix ihs/rescale runs the whole
+    # scene there. With no checkpoint but the first (a set-up at step 0, as the plain run's
+    # `run 0`), the driver's run is the same trajectory: its end is the plain run's to the bit.
+    import json
+    import shlex
+    flags = ["--N", "100", "--seed", "5", "--kappa", "0.02", "--steps-per-contact", "10",
+             "--tau-end", "4", "--dump-tau", "1", "--checkpoint-every", "1000000"]
+    made = subprocess.run([sys.executable, "-m", "driver", "lmp-command", "--data",
+                           str(tmp_path / "init.data"), *flags], cwd=ROOT, capture_output=True,
+                          text=True, timeout=120)
+    assert made.returncode == 0, made.stderr
+    command = shlex.split(made.stdout) + ["-log", "none"]
+    assert command[:3] == [str(ROOT / ".venv" / "bin" / "lmp"), "-in",
+                           str(ROOT / "lammps_inputs" / "in.cooling_gas")]
+    plain = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert plain.returncode == 0, plain.stdout[-2000:]
+    line = next(x for x in plain.stdout.splitlines() if x.startswith("cooling gas: finished"))
+    words = line.split()
+    value = {name: float(words[words.index(name) + 1]) for name in ("tau", "t", "E_real",
+                                                                     "lambda")}
+    done = subprocess.run([sys.executable, "-m", "driver", "run", "--out", str(tmp_path / "run"),
+                           *flags], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    info = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert value["tau"] == info["tau_reached"] and value["t"] == info["t_reached"]
+    assert value["E_real"] == info["E_reached"] and value["lambda"] == info["lambda_reached"]
+
+
+def test_progress_lines_come_while_lammps_runs(tmp_path):
+    # the run is in LAMMPS from stop to stop; fix ihs/rescale also stops it at the first chunk
+    # end past the progress interval (rank 0's clock), so a line comes every interval
+    import io
+    stream = io.StringIO()
+    CoolingRun(RunSettings(N=100, seed=2, kappa=0.02, steps_per_contact=10, tau_end=40.0),
+               tmp_path, progress_seconds=1e-3, progress_stream=stream).compute()
+    taus = [float(line.split()[2].rstrip(",")) for line in stream.getvalue().splitlines()
+            if line.startswith("[driver] tau")]
+    assert len(taus) >= 5 and np.all(np.diff(taus) > 0), stream.getvalue()
