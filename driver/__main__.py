@@ -161,25 +161,18 @@ def main(argv=None) -> int:
         from driver.convergence import main as convergence_main
         return convergence_main(argv[1:])
     args = _parser().parse_args(argv)
-    if args.command == "lmp-command":
-        values = {f.name: getattr(args, f.name) for f in fields(RunSettings)}
-        values["dump_tau"] = tuple(values["dump_tau"])
-        try:
-            settings = RunSettings(**values)
-        except ValueError as error:
-            print(f"python -m driver lmp-command: {error}", file=sys.stderr)
-            return 2
-        print(lmp_command(settings, args.data, args.go, args.bare_steps))
-        return 0
     values = {f.name: getattr(args, f.name) for f in fields(RunSettings)}
-    if args.no_rescale:
+    if getattr(args, "no_rescale", False):
         values["rescale"] = "none"
     values["dump_tau"] = tuple(values["dump_tau"])
     try:
         settings = RunSettings(**values)
     except ValueError as error:
-        print(f"python -m driver run: {error}", file=sys.stderr)
+        print(f"python -m driver {args.command}: {error}", file=sys.stderr)
         return 2
+    if args.command == "lmp-command":
+        print(lmp_command(settings, args.data, args.go, args.bare_steps))
+        return 0
     from driver.checkpoint import CheckpointError
     from driver.run import CoolingRun, RunWriteError, check_out
     from driver.run_lock import RunLocked
