@@ -62,6 +62,9 @@ class RunWriteError(RuntimeError):
     """A file of the run could not be written (disk full, ...); the checkpoint stays."""
 
 
+# where the run's clocks are kept (state.json says so: an older driver's are not in its restart)
+CLOCKS = "restart file: fix ihs/rescale"
+
 # what the driver writes into a run folder first (the lock) and what a run leaves behind
 RUN_MARKERS = (LOCK_FILE, "run.json", "checkpoint", "timeseries.csv")
 
@@ -173,10 +176,15 @@ class CoolingRun:
             self.status = "already complete"
             self._say(f"{self.out}: run already complete, nothing to do")
             return self
-        self.checkpoint = Checkpoint(self.out / "checkpoint", self.comm,
-                                     settings=self.settings.to_dict(), plugin=self._plugin_file,
-                                     fingerprint=self._fingerprint, say=self._say)
-        state = self.checkpoint.load()
+        state = self._open_checkpoint().load()
+        if state is not None and state.get("clocks") != CLOCKS and int(state["chunk"]) > 0:
+            # a checkpoint of the driver that kept λ, t and τ in Python: its restart file does
+            # not hold them (fix ihs/rescale would start them again mid-run)
+            self._made_otherwise(
+                "the driver that kept the clocks in Python (its checkpoint's restart file does "
+                "not hold them)", "an older driver's checkpoint",
+                f"checkpoint/{STATE_FILE} has no clocks in its restart file")
+            state = self._open_checkpoint().load()
         self._prepare_folder(resume=state is not None)
         from driver.scene import CoolingGasScene
         if state is None:
@@ -207,6 +215,12 @@ class CoolingRun:
             self._close_tables()
             self.scene.close()
         return self
+
+    def _open_checkpoint(self) -> Checkpoint:
+        self.checkpoint = Checkpoint(self.out / "checkpoint", self.comm,
+                                     settings=self.settings.to_dict(), plugin=self._plugin_file,
+                                     fingerprint=self._fingerprint, say=self._say)
+        return self.checkpoint
 
     # the fix's values (driver.rescaling.FIX_VECTOR), read after each LAMMPS run
     @property
@@ -499,6 +513,7 @@ class CoolingRun:
         sizes = self.comm.bcast(sizes, root=0)
         # the clocks are the fix's, in the restart file; these are the driver's own
         return {"chunk": self.chunk, "step": self.scene.step, "dump_index": self.dump_index,
+                "clocks": CLOCKS,
                 "timeseries_bytes": sizes[0], "frames_bytes": sizes[1],
                 "ranks": self.comm.Get_size(), "tau": self.tau, "t": self.values["t"]}
 

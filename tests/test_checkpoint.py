@@ -291,3 +291,22 @@ def test_two_ranks_fall_back_and_resume_to_the_same_files(tmp_path):
     assert done.returncode == 0, done.stderr
     assert "resuming from the previous checkpoint" in done.stderr
     assert_same_outputs(tmp_path / "whole", tmp_path / "cut")
+
+
+def test_a_checkpoint_of_the_python_clock_driver_is_refused_or_started_over(uninterrupted,
+                                                                              tmp_path):
+    # the driver before fix ihs/rescale kept λ, t and τ in state.json, not in the restart file:
+    # resumed by the fix, they would start again mid-run. Its checkpoints name no "clocks".
+    assert run(tmp_path, stop_after_chunks=20).status == "interrupted"
+    path = tmp_path / "checkpoint" / "state.json"
+    record = read_json(path)
+    for entry in record["checkpoints"]:
+        del entry["clocks"]
+    write_json_atomic(path, record)
+    refused = cli(tmp_path)
+    assert refused.returncode == 2, refused.stderr
+    assert "kept the clocks in Python" in refused.stderr and "--plugin-changed restart" in \
+        refused.stderr, refused.stderr
+    done = cli(tmp_path, "--plugin-changed", "restart")
+    assert done.returncode == 0 and "starting it over" in done.stderr, done.stderr
+    assert_same_outputs(uninterrupted, tmp_path)
