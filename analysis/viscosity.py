@@ -215,7 +215,7 @@ class Window:
     T_bar: float
     collision_rate: float     # per particle per sim time, counted in the window
     segments: int
-    mode_sums: dict           # Σ over segments and strips: "P_gamma", "gamma2", and per model
+    mode_sums: dict           # Σ over strips of the window means: "P_gamma", "gamma2", per model
     trace: np.ndarray         # per segment: Σ_s −P_kinetic γ̇, Σ_s −P_collisional γ̇, Σ_s γ̇²
 
 
@@ -242,7 +242,6 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
         add_strip_virial(lmp, L, 1 - flow_axis, n_strips, steps_per_sample)
         lmp.command("run 0 post no")
         h = L / n_strips
-        sums = {"P_gamma": 0.0, "gamma2": 0.0, **{name: 0.0 for name in models}}
         trace = []
         acc = {k: np.zeros(n_strips) for k in ("counts", "T", "rate", "kin", "col")}
         valid = np.zeros(n_strips)
@@ -266,14 +265,9 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
             ok = np.isfinite(T)
             total = np.where(ok, kinetic + collisional, 0.0)
             rate_ok = np.where(ok, rate, 0.0)
-            sums["P_gamma"] += float(np.sum(-total * rate_ok))
             trace.append((float(np.sum(-np.where(ok, kinetic, 0.0) * rate_ok)),
                           float(np.sum(-np.where(ok, collisional, 0.0) * rate_ok)),
                           float(np.sum(rate_ok ** 2))))
-            sums["gamma2"] += float(np.sum(rate_ok ** 2))
-            n_local = counts / (h * L)
-            for name, model in models.items():
-                sums[name] += float(np.sum(model(n_local[ok], T[ok], rate[ok]) * rate[ok] ** 2))
             for key, value in zip(acc, (counts, T, rate, kinetic, collisional)):
                 acc[key] += value if key == "counts" else np.where(ok, value, 0.0)
             valid += ok
@@ -287,6 +281,15 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = {k: a / segments if k == "counts" else np.where(valid > 0, a / valid, np.nan)
                 for k, a in acc.items()}
+    # The mode sums from the window means: γ̇ squared per sample would add the fit's sampling
+    # noise (~(2T/N)^½ per flow coefficient, times jk0) to Σγ̇² and bias η low (at N = 100 by
+    # ~1/3); the window mean averages that noise over the window's ~10 independent samples.
+    ok = valid > 0
+    P, rate = (mean["kin"] + mean["col"])[ok], mean["rate"][ok]
+    n_strip, T_strip = mean["counts"][ok] / (h * L), mean["T"][ok]
+    sums = {"P_gamma": float(np.sum(-P * rate)), "gamma2": float(np.sum(rate ** 2)),
+            **{name: float(np.sum(model(n_strip, T_strip, rate) * rate ** 2))
+               for name, model in models.items()}}
     return Window(tau=float(frame.tau), phase=float(shear.phase.value), flow_axis=flow_axis,
                   counts=mean["counts"], temperature=mean["T"], shear_rate=mean["rate"],
                   kinetic_stress=mean["kin"], collisional_stress=mean["col"],

@@ -155,15 +155,16 @@ def test_stress_viscosity_reproduces_the_decay_of_an_elastic_shear_wave():
     # Elastic disks (α = 1), N = 400, φ = 0.4, a shear wave 1.5 v̄0 cos(k0y) (a* ≈ 0.08,
     # Newtonian): the D⊥ = η_mode/(m n̄ ω) of the measured stress must be the D⊥ at which the
     # wave decays in the same gas (momentum balance, no theory in between); 3 combined
-    # standard errors over independent gases. Measured (seeds 21–23): stress 0.304 ± 0.017,
-    # decay 0.301 ± 0.005, Enskog (Gass) 0.340: this MD's η is ~11% below Enskog's.
+    # standard errors over independent gases. Measured (seeds 21–30): stress 0.314 ± 0.009,
+    # decay 0.310 ± 0.016, Enskog (Gass) 0.340: this MD's η is ~8% below Enskog's.
     pytest.importorskip("lammps")
     from analysis.reading import Frame
 
     settings = _gas_settings(400, 0.4, 1.0)
     L_box, n_bar = settings["L"], 400 / settings["L"] ** 2
     stress, decay = [], []
-    for seed in (21, 22, 23):     # independent gases: the scatter between them is the error
+    seeds = range(21, 31)          # independent gases: the scatter between them is the error
+    for seed in seeds:
         x, v = _shear_wave_gas(seed, settings)
         frame = Frame(positions=x, velocities=v, ids=np.arange(1, 401), box_length=L_box,
                       step=0, tau=200.0, lam=1.0)
@@ -172,10 +173,10 @@ def test_stress_viscosity_reproduces_the_decay_of_an_elastic_shear_wave():
                       / (n_bar * window.collision_rate))
         decay.append(_decay_D(x, v, settings))
     stress, decay = np.array(stress), np.array(decay)
-    sem = math.hypot(stress.std(ddof=1), decay.std(ddof=1)) / math.sqrt(3)
+    sem = math.hypot(stress.std(ddof=1), decay.std(ddof=1)) / math.sqrt(len(seeds))
     print("elastic shear wave D_perp: stress", stress, "decay", decay)
     assert abs(stress.mean() - decay.mean()) < 3 * sem, (stress, decay)
-    assert sem < 0.05       # the test can fail: the two differ by more than 0.15 if biased
+    assert sem < 0.025      # the test can fail: a bias above ~0.075 (25%) is resolved
 
 
 def test_a_strip_without_disks_is_left_out_of_the_window():
