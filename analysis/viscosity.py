@@ -34,8 +34,9 @@ Compared, strip by strip at the strip's n and T:
   distribution: it does not depend on the velocity distribution's anisotropy).
 
 The shear mode feels the viscosity weighted by γ̇²: projecting ∂y(η ∂y u) on cos(k0y + θ)
-gives the rate k0²·2⟨η sin²(k0y + θ)⟩/(m n̄). Hence the summary numbers
-    η_mode = Σ_s P_s(−γ̇_s) / Σ_s γ̇_s²,    ratio to a model: Σ_s P_s(−γ̇_s) / Σ_s η_model,s γ̇_s²
+gives the rate k0²·2⟨η sin²(k0y + θ)⟩/(m n̄). Hence the summary numbers, with γ̇_k0 the shear
+rate of the flow's k0 part (the mode whose amplitude A the decay rate refers to),
+    η_mode = Σ_s P_s(−γ̇_k0,s) / Σ_s γ̇_k0,s²,  ratio to a model: Σ_s P_s(−γ̇_k0,s) / Σ_s η_model,s γ̇_s γ̇_k0,s
 and the effective D⊥ = η_mode/(m n̄ ω̄), ω̄ the collision rate per particle counted in the window
 (the τ clock of the decay rate), beside r/(2k0²) from the decay rate r of T̄(τ) (zeroth order:
 r = 2x = 2D⊥k0², docs/hydrodynamics.md). Errors: the scatter between dumps (one dump's window is
@@ -82,6 +83,7 @@ class StripSample:
     kinetic_stress: np.ndarray  # Σ m (v_f − u)(v_g − ū_g) / (h L) per strip
     temperature: np.ndarray   # m Σ|v − u|² / (d count) per strip (NaN if < 2 particles)
     shear_rate: np.ndarray    # strip mean of du/ds
+    shear_rate_k0: np.ndarray  # the same of the fitted flow's k0 part alone
     T_bar: float              # spatial mean of the strips' T (docs/physics.md §3)
 
 
@@ -125,9 +127,12 @@ def strip_sample(positions, velocities, L, flow_axis, n_strips=PROFILE_BINS,
     with np.errstate(invalid="ignore", divide="ignore"):
         T = np.where(counts >= 2, mass * sq * dof_factor / (D * counts), np.nan)
     edges = np.arange(n_strips + 1) * h
-    u_edges = _flow_design(edges, k0, harmonics) @ coefficients
+    design = _flow_design(edges, k0, harmonics)
+    u_edges = design @ coefficients
+    u_k0 = design[:, 1:3] @ coefficients[1:3]
     return StripSample(counts=counts, kinetic_stress=kinetic, temperature=T,
-                       shear_rate=np.diff(u_edges) / h, T_bar=float(np.nanmean(T)))
+                       shear_rate=np.diff(u_edges) / h, shear_rate_k0=np.diff(u_k0) / h,
+                       T_bar=float(np.nanmean(T)))
 
 
 # --------------------------------------------------------------------------------------------
@@ -215,7 +220,8 @@ class Window:
     T_bar: float
     collision_rate: float     # per particle per sim time, counted in the window
     segments: int
-    mode_sums: dict           # Σ over strips of the window means: "P_gamma", "gamma2", per model
+    mode_sums: dict           # Σ_s of the window means: "P_gamma" −Pγ̇_k0, "gamma2" γ̇_k0², and
+                              # per model ηγ̇γ̇_k0
     trace: np.ndarray         # per segment: Σ_s −P_kinetic γ̇, Σ_s −P_collisional γ̇, Σ_s γ̇²
 
 
@@ -243,7 +249,7 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
         lmp.command("run 0 post no")
         h = L / n_strips
         trace = []
-        acc = {k: np.zeros(n_strips) for k in ("counts", "T", "rate", "kin", "col")}
+        acc = {k: np.zeros(n_strips) for k in ("counts", "T", "rate", "rate_k0", "kin", "col")}
         valid = np.zeros(n_strips)
         collisions_start = _collisions(lmp)
         sim_time = 0.0
@@ -259,6 +265,7 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
             counts = 0.5 * (before.counts + after.counts)
             T = 0.5 * (before.temperature + after.temperature)
             rate = 0.5 * (before.shear_rate + after.shear_rate)
+            rate_k0 = 0.5 * (before.shear_rate_k0 + after.shear_rate_k0)
             kinetic = 0.5 * (before.kinetic_stress + after.kinetic_stress)
             # a strip with < 2 disks at either end has no temperature: left out of this
             # segment's sums (small N: ~6 disks per strip at N = 100)
@@ -268,7 +275,7 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
             trace.append((float(np.sum(-np.where(ok, kinetic, 0.0) * rate_ok)),
                           float(np.sum(-np.where(ok, collisional, 0.0) * rate_ok)),
                           float(np.sum(rate_ok ** 2))))
-            for key, value in zip(acc, (counts, T, rate, kinetic, collisional)):
+            for key, value in zip(acc, (counts, T, rate, rate_k0, kinetic, collisional)):
                 acc[key] += value if key == "counts" else np.where(ok, value, 0.0)
             valid += ok
             # rescale to T̄ = T_ref, as the driver does between its chunks
@@ -281,14 +288,15 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = {k: a / segments if k == "counts" else np.where(valid > 0, a / valid, np.nan)
                 for k, a in acc.items()}
-    # The mode sums from the window means: γ̇ squared per sample would add the fit's sampling
-    # noise (~(2T/N)^½ per flow coefficient, times jk0) to Σγ̇² and bias η low (at N = 100 by
-    # ~1/3); the window mean averages that noise over the window's ~10 independent samples.
+    # The mode sums: the momentum balance of the k0 mode projected on its own shear rate,
+    # dA/dt ∝ Σ_s P_s γ̇_k0,s, so η_mode = Σ(−P γ̇_k0)/Σ γ̇_k0² and a model's Σ η γ̇ γ̇_k0 (its
+    # stress −ηγ̇ projected alike); from the window means: squaring a sample's γ̇ would add the
+    # flow fit's sampling noise (~(2T/N)^½ per coefficient, times jk0) and read η low
     ok = valid > 0
-    P, rate = (mean["kin"] + mean["col"])[ok], mean["rate"][ok]
+    P, rate, rate_k0 = (mean["kin"] + mean["col"])[ok], mean["rate"][ok], mean["rate_k0"][ok]
     n_strip, T_strip = mean["counts"][ok] / (h * L), mean["T"][ok]
-    sums = {"P_gamma": float(np.sum(-P * rate)), "gamma2": float(np.sum(rate ** 2)),
-            **{name: float(np.sum(model(n_strip, T_strip, rate) * rate ** 2))
+    sums = {"P_gamma": float(np.sum(-P * rate_k0)), "gamma2": float(np.sum(rate_k0 ** 2)),
+            **{name: float(np.sum(model(n_strip, T_strip, rate) * rate * rate_k0))
                for name, model in models.items()}}
     return Window(tau=float(frame.tau), phase=float(shear.phase.value), flow_axis=flow_axis,
                   counts=mean["counts"], temperature=mean["T"], shear_rate=mean["rate"],

@@ -155,8 +155,8 @@ def test_stress_viscosity_reproduces_the_decay_of_an_elastic_shear_wave():
     # Elastic disks (α = 1), N = 400, φ = 0.4, a shear wave 1.5 v̄0 cos(k0y) (a* ≈ 0.08,
     # Newtonian): the D⊥ = η_mode/(m n̄ ω) of the measured stress must be the D⊥ at which the
     # wave decays in the same gas (momentum balance, no theory in between); 3 combined
-    # standard errors over independent gases. Measured (seeds 21–30): stress 0.314 ± 0.009,
-    # decay 0.310 ± 0.016, Enskog (Gass) 0.340: this MD's η is ~8% below Enskog's.
+    # standard errors over independent gases. Measured (seeds 21–30): stress 0.328 ± 0.009,
+    # decay 0.310 ± 0.016, Enskog (Gass) 0.340: this MD's η is 3–9% below Enskog's.
     pytest.importorskip("lammps")
     from analysis.reading import Frame
 
