@@ -3,9 +3,10 @@
 Layout (RUN/checkpoint/): `restart.<chunk>.lmp` files and `state.json`:
     {"format": 2, "settings": {...}, "plugin_fingerprint": "...",
      "checkpoints": [newest, previous]}
-where each checkpoint is the driver state at a chunk plus "restart" (its file name),
-"restart_bytes" and "restart_sha256". The settings are the run's own (RunSettings.to_dict()),
-so a resume is checked against them even when run.json is gone.
+where each checkpoint is the driver state at a chunk (the table sizes, the dumps written; the
+clocks, λ, t, τ and the rate model, are fix ihs/rescale's, in the restart file) plus "restart"
+(its file name), "restart_bytes" and "restart_sha256". The settings are the run's own
+(RunSettings.to_dict()), so a resume is checked against them even when run.json is gone.
 
 Saving (save(), collective): write_restart to a .tmp name; rank 0 fsyncs it, records its size
 and sha256 and reads it back with a separate LAMMPS instance (atom count and step must be the

@@ -291,3 +291,19 @@ def test_the_fix_rescales_as_the_python_driver_did():
     # better than 1% (a change of alpha by 0.01 moves it by ~6%)
     cooling = old["cooling_per_collision"]
     assert cooling.std(ddof=1) / math.sqrt(n) < 0.01 * cooling.mean()
+
+
+def test_a_gas_that_stops_colliding_ends_the_run_and_says_so(tmp_path, monkeypatch):
+    # The stall rule: the smoothed ω/√E below stall_ratio of Enskog's at T0 ends the run. A
+    # real gas reaches it only when its energy sits in a collision-free flow; a stall ratio of
+    # 2 (every gas collides below twice Enskog's rate at φ = 0.4) makes this one stall at once.
+    import io
+    import driver.rescaling
+    from driver.run import CoolingRun
+    monkeypatch.setattr(driver.rescaling, "STALL_RATIO", 2.0)
+    stream = io.StringIO()
+    CoolingRun(RunSettings(N=100, seed=3, kappa=0.02, steps_per_contact=10, tau_end=5.0),
+               tmp_path, progress_seconds=1e9, progress_stream=stream).compute()
+    info = json.loads((tmp_path / "run.json").read_text())
+    assert info["status"] == "complete" and info["stop_reason"].startswith("stalled at tau")
+    assert info["tau_reached"] < 0.1 and "the gas stopped colliding" in stream.getvalue()
