@@ -7,7 +7,8 @@ fig7_density_temperature, haff, shear_growth}.{png,pdf}; shear_growth is skipped
 message) when the run has too few early dumps. Theory (analysis/theory.py) is drawn beside the
 simulation in every panel, and in figs 4, 5 and 7 the 1D granular Navier–Stokes solution
 (analysis/hydrodynamics.py, Garzó–Dufty coefficients, no fit) as a third curve: solved once per
-run to the run's final τ (~2 s at N = 400, τ = 1000; `hydro_history`, cached). Its profiles are
+run to the run's final τ (N = 400: 0.8 s to τ = 600, 1.4 s to τ = 1000, against 0.6 s for
+all six figures without it; `hydro_history`, cached). Its profiles are
 drawn against the MD's coordinate through the shear phase, ψ = k0s + θ with the MD's fitted θ.
 Units: σ = m = T0 = 1.
 """
