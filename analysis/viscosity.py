@@ -36,7 +36,8 @@ Compared, strip by strip at the strip's n and T:
 The shear mode feels the viscosity weighted by γ̇²: projecting ∂y(η ∂y u) on cos(k0y + θ)
 gives the rate k0²·2⟨η sin²(k0y + θ)⟩/(m n̄). Hence the summary numbers, with γ̇_k0 the shear
 rate of the flow's k0 part (the mode whose amplitude A the decay rate refers to),
-    η_mode = Σ_s P_s(−γ̇_k0,s) / Σ_s γ̇_k0,s²,  ratio to a model: Σ_s P_s(−γ̇_k0,s) / Σ_s η_model,s γ̇_s γ̇_k0,s
+    η_mode = Σ_s P_s(−γ̇_k0,s) / Σ_s γ̇_k0,s²,
+    ratio to a model: Σ_s P_s(−γ̇_k0,s) / Σ_s η_model,s γ̇_s γ̇_k0,s
 and the effective D⊥ = η_mode/(m n̄ ω̄), ω̄ the collision rate per particle counted in the window
 (the τ clock of the decay rate), beside r/(2k0²) from the decay rate r of T̄(τ) (zeroth order:
 r = 2x = 2D⊥k0², docs/hydrodynamics.md). Errors: the scatter between dumps (one dump's window is
@@ -435,8 +436,8 @@ class ShearViscosity:
 
     def strips(self) -> dict:
         """Per strip, in the frame of the shear phase ψ = k0 s + θ (binned as the strips):
-        n/n̄, T/T̄, a*, η_eff/η_GD, η_eff/η_elastic-Enskog, η_eff/η_USF (both variants), mean and sem over the
-        windows. Strips with |γ̇| < STEEP_FRACTION·max are kept but flagged (steep False)."""
+        n/n̄, T/T̄, a*, η_eff/η_GD, η_eff/η_elastic-Enskog, η_eff/η_USF (both variants), mean
+        and sem over the windows. Strips with |γ̇| < STEEP_FRACTION·max are kept but flagged (steep False)."""
         models = _models(self.alpha)
         h = self.L / self.n_strips
         edges = np.linspace(-np.pi, np.pi, self.n_strips + 1)

@@ -35,7 +35,8 @@ def test_strip_sample_recovers_the_planted_kinetic_stress_temperature_and_shear_
     lo, hi = np.arange(N_STRIPS) * h, (np.arange(N_STRIPS) + 1) * h
     density = n / L ** 2
     # strip means of the planted fields (exact integrals over each strip)
-    planted_stress = density * stress * (np.cos(k0 * hi + theta) - np.cos(k0 * lo + theta)) / (k0 * h)
+    planted_stress = (density * stress * (np.cos(k0 * hi + theta) - np.cos(k0 * lo + theta))
+                      / (k0 * h))
     planted_rate = A * (np.cos(k0 * hi + theta) - np.cos(k0 * lo + theta)) / h
     counts = sample.counts
     # sampling error of Σ c_x c_y per strip: sqrt(count·(T² + ρ²T²)) / area
