@@ -228,18 +228,19 @@ def classify_run(run_dir, late_from=LATE_FROM) -> RegimeMeasurement:
 
 def format_scenes(summary) -> str:
     """summary.json "scenes" (analysis/sweep.py) as a table, one row per (φ, α, N), and the
-    agreement count."""
+    agreement count; the seeds' regimes by initial (h homogeneous, s shear, c clusters, -
+    not classified)."""
     lines = [f"{'phi':>4} {'alpha':>5} {'N':>5} {'k0':>6} {'k*perp':>6} {'k*H':>6} "
-             f"{'theory':>11} {'measured':>11} {'seeds':>23} {'A/v0':>6} {'>A_thr':>6} "
+             f"{'theory':>11} {'measured':>11} {'seeds':>9} {'A/v0':>6} {'>A_thr':>6} "
              f"{'f_cl':>6} {'>f_thr':>6}"]
     for e in summary["scenes"]:
-        seeds = ",".join(str(r) for r in e.get("regime_seeds", []))
+        seeds = ",".join(r[0] if r else "-" for r in e.get("regime_seeds", []))
         numbers = " ".join(f"{e[k]:6.3f}" if e.get(k) is not None else f"{'-':>6}"
                            for k in ("shear_amplitude_over_v0", "shear_threshold",
                                      "cluster_fraction", "cluster_threshold"))
         lines.append(f"{e['phi']:4.2f} {e['alpha']:5.2f} {e['N']:5d} {e['k0']:6.3f} "
                      f"{e['kstar_perp']:6.3f} {e['kstar_H']:6.3f} {e['regime_theory']:>11} "
-                     f"{str(e['regime_measured']):>11} {seeds:>23} {numbers}")
+                     f"{str(e['regime_measured']):>11} {seeds:>9} {numbers}")
     agreement = summary["regime_agreement"]
     lines.append(f"# agreement {agreement['agree']}/{agreement['total']}")
     return "\n".join(lines)

@@ -5,7 +5,7 @@
 # Keys not given here come from config.yaml.
 
 results: results/diagram
-seeds: [1, 2]
+seeds: [1, 2, 3]                  # odd: a majority per size (2 seeds tie as "mixed")
 phi: 0.4
 N: auto                           # every scene: auto_N's rule
 auto_N:                           # 7 sizes per scene: 2 homogeneous, 2 shear, 3 clusters

@@ -405,6 +405,10 @@ SCENES_CONFIG = ["--configfile", str(ROOT / "config" / "test.yaml"),
     ("scenes: [{phi: 0.4, alpha: 0.85, tau_end: 5}]", "config 'scenes'[0] 'dump_tau'"),
     # the driver's rules per scene: kappa 0.05 is too soft at phi = 0.01
     ("scenes: [{phi: 0.01, alpha: 0.85}]", "config 'scenes'[0], the run with N = 30"),
+    # the pair style's restitution guard: alpha 0.5 uncalibrated at 5 steps per contact
+    ("scenes: [{phi: 0.4, alpha: 0.85}, {phi: 0.4, alpha: 0.5, N: [30], steps_per_contact: 5, "
+     "calibrate: false}]", "config 'scenes'[1] 'calibrate': false at alpha = 0.5 and "
+     "steps_per_contact = 5: the pair style refuses it (Pair ihs/disk: timestep"),
 ])
 def test_bad_scene_is_refused_naming_the_parameter(tmp_path, override, message):
     bad = tmp_path / "bad.yaml"

@@ -186,6 +186,6 @@ def test_command_prints_the_scenes_table_of_a_summary(tmp_path, capsys):
     assert len(out) == 4 and out[-1] == "# agreement 1/2"
     assert out[1].split()[:8] == ["0.40", "0.85", "400", "0.224", "0.452", "0.190", "shear",
                                   "shear"]
-    assert "shear,shear" in out[2] and "clusters" in out[2]
+    assert " s,s " in out[2] and "clusters" in out[2]
     with pytest.raises(SystemExit):
         regimes.main([])          # neither runs nor a summary

@@ -192,6 +192,43 @@ def run_settings(N, seed, accuracy_settings, scene=None):
                        **accuracy_settings, **optional)
 
 
+def check_restitution_guard():
+    """A scene the pair style's restitution guard would refuse in every one of its jobs (an
+    uncalibrated dashpot at too few steps per contact for its alpha: e.g. alpha = 0.5 needs
+    59 at restitution_tolerance 0.01) is refused here, with the guard's own message: the
+    installed plugin is asked once per (alpha, steps_per_contact) of the uncalibrated scenes
+    (the discrete collision depends on nothing else). Not checked before the plugin is built
+    (the jobs then report it)."""
+    todo = {}
+    for scene in SCENES:
+        acc = scene["accuracy"]
+        if not acc["calibrate"]:
+            todo.setdefault((float(scene["alpha"]), int(acc["steps_per_contact"])), scene)
+    if not todo or not Path(PLUGIN).is_file():
+        return
+    from driver.lammps_instance import new_lammps
+    from driver.plugin import load_plugin
+
+    for (alpha, nc), scene in todo.items():
+        lmp = new_lammps(plugin=False)
+        try:
+            load_plugin(lmp, Path(PLUGIN))
+            for line in ["units lj", "dimension 2", "atom_style atomic",
+                         "region box block 0 5 0 5 -0.5 0.5", "create_box 1 box", "mass 1 1.0",
+                         "comm_modify vel yes", "pair_style ihs/disk calibrate no",
+                         f"pair_coeff * * restitution {alpha} contact_time 1.0 diameter 1.0",
+                         f"timestep {1.0 / nc!r}", "run 0"]:
+                lmp.command(line)
+        except Exception as exc:    # LAMMPS raises a bare Exception with the style's message
+            message = str(exc).replace("ERROR: ", "").split(" (plugins/")[0]
+            raise ValueError(
+                f"{scene['where']} 'calibrate': false at alpha = {alpha:g} and "
+                f"steps_per_contact = {nc}: the pair style refuses it ({message}). Allowed: "
+                f"calibrate: true, or the steps per contact it names") from None
+        finally:
+            lmp.close()
+
+
 def check_existing_runs(accuracy_settings, runs=None):
     """A results folder keeps one set of run settings: a run folder whose run.json records
     other settings than this config's is refused here, before anything is written (the driver
@@ -272,6 +309,7 @@ check_config()
 
 ACCURACY = accuracy() if not MULTI_SCENE else SCENES[0]["accuracy"]
 check_run_settings(ACCURACY)
+check_restitution_guard()
 check_existing_runs(ACCURACY)
 check_launcher()
 NS = SCENES[0]["N"]     # the sizes of the first (one) scene
