@@ -387,7 +387,7 @@ def _viscosity(run_dir, settings, frames, N, phi, alpha, tau_fit_min, window_tau
     """η_eff of the late shear state from the strips' P_xy (analysis/viscosity.py), its ratio
     to the Navier–Stokes models at the strips' n, T, and the D⊥ it gives beside the one the
     decay rate of T̄ reads as (r/(2k0²))."""
-    from analysis import theory, viscosity
+    from analysis import theory, transport, viscosity
 
     if not window_tau:
         raise ValueError("viscosity window 0 (--viscosity-window-tau 0): not measured")
@@ -419,10 +419,17 @@ def _viscosity(run_dir, settings, frames, N, phi, alpha, tau_fit_min, window_tau
                   f"order: Enskog's {theory.D_perp(phi):.3f}, the gap of T_decay_rate)")
     out["D_perp_measured_viscosity"] = entry(
         measured.D_perp, window=window, window_of="tau",
+        label=f"η_mode/(m n̄ ω) from P_xy per strip (σ² per collision; Garzó–Dufty at n̄: "
+              f"{transport.D_perp(phi, alpha):.3f}; {at})")
+    out["mode_inertia"] = entry(measured.mode_inertia, window=window, window_of="tau",
+                                label="⟨n u_k0²⟩/(n̄⟨u_k0²⟩): the k0 mode's momentum over n̄A")
+    out["D_perp_mode_from_stress"] = entry(
+        measured.D_perp_mode, window=window, window_of="tau",
         theory=None if D_decay is None else D_decay["value"],
         theory_sem=None if D_decay is None else D_decay["sem"],
         theory_label="r/(2k0²) of this run" if D_decay else None,
-        label=f"η_mode/(m n̄ ω) from P_xy per strip (σ² per collision; {at})")
+        label="η_mode/(m n̄ F ω): −d ln A/dτ over k0² by the measured stress and the mode's "
+              "inertia F (σ² per collision)")
     out["reduced_shear_rate"] = entry(measured.reduced_shear_rate, window=window,
                                       window_of="tau",
                                       label="a* = |γ̇|/ω_Enskog(n, T) per strip, γ̇²-weighted")

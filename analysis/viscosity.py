@@ -39,8 +39,11 @@ rate of the flow's k0 part (the mode whose amplitude A the decay rate refers to)
     η_mode = Σ_s P_s(−γ̇_k0,s) / Σ_s γ̇_k0,s²,
     ratio to a model: Σ_s P_s(−γ̇_k0,s) / Σ_s η_model,s γ̇_s γ̇_k0,s
 and the effective D⊥ = η_mode/(m n̄ ω̄), ω̄ the collision rate per particle counted in the window
-(the τ clock of the decay rate), beside r/(2k0²) from the decay rate r of T̄(τ) (zeroth order:
-r = 2x = 2D⊥k0², docs/hydrodynamics.md). Errors: the scatter between dumps (one dump's window is
+(the τ clock of the decay rate). The mode's momentum is (2/L)∫n u cos(k0y + θ) = n̄FA with the
+inertia F = ⟨n u_k0²⟩/(n̄⟨u_k0²⟩) (1 + δñ/2: the dense strips are where the flow is fastest), so
+the stress makes A decay at −d ln A/dτ = k0² D⊥_mode, D⊥_mode = η_mode/(m n̄ F ω̄): with A/v̄0
+stationary that is the decay rate's r/(2k0²) (zeroth order: r = 2x = 2D⊥k0²,
+docs/hydrodynamics.md), a check of the momentum balance with nothing fitted. Errors: the scatter between dumps (one dump's window is
 one sample). Nothing is fitted to the answer.
 
     python -m analysis.viscosity RUN [RUN ...] [--phase-table]   (mean ± s.e. over the runs)
@@ -85,6 +88,7 @@ class StripSample:
     temperature: np.ndarray   # m Σ|v − u|² / (d count) per strip (NaN if < 2 particles)
     shear_rate: np.ndarray    # strip mean of du/ds
     shear_rate_k0: np.ndarray  # the same of the fitted flow's k0 part alone
+    flow_k0_squared: np.ndarray  # strip mean of (the k0 part of u)²
     T_bar: float              # spatial mean of the strips' T (docs/physics.md §3)
 
 
@@ -131,9 +135,21 @@ def strip_sample(positions, velocities, L, flow_axis, n_strips=PROFILE_BINS,
     design = _flow_design(edges, k0, harmonics)
     u_edges = design @ coefficients
     u_k0 = design[:, 1:3] @ coefficients[1:3]
+    # (a cos k0s + b sin k0s)² = A² cos²(k0s + φ), φ = atan2(−b, a): its exact strip mean
+    A2, phase = coefficients[1] ** 2 + coefficients[2] ** 2, math.atan2(-coefficients[2],
+                                                                         coefficients[1])
+    u2 = A2 * (0.5 + np.diff(np.sin(2 * (k0 * edges + phase))) / (4 * k0 * h))
     return StripSample(counts=counts, kinetic_stress=kinetic, temperature=T,
                        shear_rate=np.diff(u_edges) / h, shear_rate_k0=np.diff(u_k0) / h,
-                       T_bar=float(np.nanmean(T)))
+                       flow_k0_squared=u2, T_bar=float(np.nanmean(T)))
+
+
+def mode_inertia(counts, flow_k0_squared):
+    """F = ⟨n u_k0²⟩/(n̄⟨u_k0²⟩) over equal strips: the k0 mode's momentum (2/L)∫n u cos(k0y + θ)
+    over n̄A (1 + δñ/2 for n = n̄(1 + δñ cos 2(k0y + θ)))."""
+    counts = np.asarray(counts, dtype=float)
+    u2 = np.asarray(flow_k0_squared, dtype=float)
+    return float(np.sum(counts * u2) / (np.mean(counts) * np.sum(u2)))
 
 
 # --------------------------------------------------------------------------------------------
@@ -223,6 +239,7 @@ class Window:
     segments: int
     mode_sums: dict           # Σ_s of the window means: "P_gamma" −Pγ̇_k0, "gamma2" γ̇_k0², and
                               # per model ηγ̇γ̇_k0
+    mode_inertia: float       # ⟨n u_k0²⟩/(n̄⟨u_k0²⟩): the k0 mode's momentum over n̄A
     trace: np.ndarray         # per segment: Σ_s −P_kinetic γ̇, Σ_s −P_collisional γ̇, Σ_s γ̇²
 
 
@@ -250,7 +267,8 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
         lmp.command("run 0 post no")
         h = L / n_strips
         trace = []
-        acc = {k: np.zeros(n_strips) for k in ("counts", "T", "rate", "rate_k0", "kin", "col")}
+        acc = {k: np.zeros(n_strips)
+               for k in ("counts", "T", "rate", "rate_k0", "u2", "kin", "col")}
         valid = np.zeros(n_strips)
         collisions_start = _collisions(lmp)
         sim_time = 0.0
@@ -267,6 +285,7 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
             T = 0.5 * (before.temperature + after.temperature)
             rate = 0.5 * (before.shear_rate + after.shear_rate)
             rate_k0 = 0.5 * (before.shear_rate_k0 + after.shear_rate_k0)
+            u2 = 0.5 * (before.flow_k0_squared + after.flow_k0_squared)
             kinetic = 0.5 * (before.kinetic_stress + after.kinetic_stress)
             # a strip with < 2 disks at either end has no temperature: left out of this
             # segment's sums (small N: ~6 disks per strip at N = 100)
@@ -276,7 +295,7 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
             trace.append((float(np.sum(-np.where(ok, kinetic, 0.0) * rate_ok)),
                           float(np.sum(-np.where(ok, collisional, 0.0) * rate_ok)),
                           float(np.sum(rate_ok ** 2))))
-            for key, value in zip(acc, (counts, T, rate, rate_k0, kinetic, collisional)):
+            for key, value in zip(acc, (counts, T, rate, rate_k0, u2, kinetic, collisional)):
                 acc[key] += value if key == "counts" else np.where(ok, value, 0.0)
             valid += ok
             # rescale to T̄ = T_ref, as the driver does between its chunks
@@ -287,8 +306,8 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
     finally:
         lmp.close()
     with np.errstate(invalid="ignore", divide="ignore"):
-        mean = {k: a / segments if k == "counts" else np.where(valid > 0, a / valid, np.nan)
-                for k, a in acc.items()}
+        mean = {k: a / segments if k in ("counts", "u2") else
+                np.where(valid > 0, a / valid, np.nan) for k, a in acc.items()}
     # The mode sums: the momentum balance of the k0 mode projected on its own shear rate,
     # dA/dt ∝ Σ_s P_s γ̇_k0,s, so η_mode = Σ(−P γ̇_k0)/Σ γ̇_k0² and a model's Σ η γ̇ γ̇_k0 (its
     # stress −ηγ̇ projected alike); from the window means: squaring a sample's γ̇ would add the
@@ -296,6 +315,9 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
     ok = valid > 0
     P, rate, rate_k0 = (mean["kin"] + mean["col"])[ok], mean["rate"][ok], mean["rate_k0"][ok]
     n_strip, T_strip = mean["counts"][ok] / (h * L), mean["T"][ok]
+    # the mode's inertia: its momentum (2/L)∫n u cos(k0y + θ) over n̄A, ⟨n u_k0²⟩/(n̄⟨u_k0²⟩),
+    # 1 + δñ/2 for a density δñ cos 2(k0y + θ) (dense where the flow is fastest)
+    inertia = mode_inertia(mean["counts"], mean["u2"])
     sums = {"P_gamma": float(np.sum(-P * rate_k0)), "gamma2": float(np.sum(rate_k0 ** 2)),
             **{name: float(np.sum(model(n_strip, T_strip, rate) * rate * rate_k0))
                for name, model in models.items()}}
@@ -304,7 +326,7 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
                   kinetic_stress=mean["kin"], collisional_stress=mean["col"],
                   T_bar=float(np.nanmean(mean["T"])),
                   collision_rate=float(2.0 * collisions / (N * sim_time)), segments=segments,
-                  mode_sums=sums, trace=np.array(trace))
+                  mode_sums=sums, mode_inertia=inertia, trace=np.array(trace))
 
 
 def _models(alpha):
@@ -412,10 +434,25 @@ class ShearViscosity:
 
     @property
     def D_perp(self) -> fits.Estimate:
-        """η_mode/(m n̄ ω̄): the kinematic viscosity the shear mode feels, per collision."""
+        """η_mode/(m n̄ ω̄): the measured viscosity the shear mode feels, as a D⊥ per collision
+        (the zeroth order's definition, uniform density)."""
         n_bar = self.N / self.L ** 2
         return self._per_window(lambda w: w.mode_sums["P_gamma"] / w.mode_sums["gamma2"]
                                 / (MASS * n_bar * w.collision_rate))
+
+    @property
+    def D_perp_mode(self) -> fits.Estimate:
+        """η_mode/(m n̄ F ω̄), F the mode's inertia (Window.mode_inertia): −d ln A/dτ over k0²
+        that the measured stress gives the k0 mode; the decay rate's r/(2k0²) if A/v̄0 is
+        stationary and P_xy is all that acts on it."""
+        n_bar = self.N / self.L ** 2
+        return self._per_window(lambda w: w.mode_sums["P_gamma"] / w.mode_sums["gamma2"]
+                                / (MASS * n_bar * w.mode_inertia * w.collision_rate))
+
+    @property
+    def mode_inertia(self) -> fits.Estimate:
+        """F = ⟨n u_k0²⟩/(n̄⟨u_k0²⟩) over the windows (1 + δñ/2 for δñ cos 2(k0y + θ))."""
+        return self._per_window(lambda w: w.mode_inertia)
 
     @property
     def reduced_shear_rate(self) -> fits.Estimate:
@@ -546,7 +583,8 @@ def main(argv=None):
         done.append((v, D_decay))
         row = {"run": run, "N": v.N, "dumps": len(v.windows),
                **{f"eta_over_{m}": v.viscosity_ratio(m).as_dict() for m in MODELS},
-               "D_perp": v.D_perp.as_dict(), "D_perp_from_decay_rate": D_decay,
+               "D_perp": v.D_perp.as_dict(), "D_perp_mode": v.D_perp_mode.as_dict(),
+               "mode_inertia": v.mode_inertia.as_dict(), "D_perp_from_decay_rate": D_decay,
                "reduced_shear_rate": v.reduced_shear_rate.as_dict(),
                "kinetic_fraction": v.kinetic_fraction.as_dict(), "seconds": round(seconds, 2)}
         if args.json:
@@ -556,7 +594,8 @@ def main(argv=None):
                   f"{_fmt(v.viscosity_ratio('garzo_dufty'))}, /η_Enskog(α=1) "
                   f"{_fmt(v.viscosity_ratio('elastic_enskog'))}, /η_USF "
                   f"{_fmt(v.viscosity_ratio('non_newtonian'))}, /η_USF(kinetic part) "
-                  f"{_fmt(v.viscosity_ratio('non_newtonian_kinetic'))}; D⊥ {_fmt(v.D_perp)} "
+                  f"{_fmt(v.viscosity_ratio('non_newtonian_kinetic'))}; D⊥ {_fmt(v.D_perp)}, "
+                  f"of the mode (inertia {_fmt(v.mode_inertia)}) {_fmt(v.D_perp_mode)} "
                   f"(decay rate: {'—' if D_decay is None else f'{D_decay:.4f}'}); a* "
                   f"{_fmt(v.reduced_shear_rate)}; kinetic share {_fmt(v.kinetic_fraction)}")
     if len(done) >= 2 and not args.json:
@@ -564,6 +603,8 @@ def main(argv=None):
             [f"η_eff/η_{m} {_over_runs([v.viscosity_ratio(m).value for v, _ in done])}"
              for m in MODELS]
             + [f"D⊥ {_over_runs([v.D_perp.value for v, _ in done])}",
+               f"inertia F {_over_runs([v.mode_inertia.value for v, _ in done])}",
+               f"D⊥ of the mode {_over_runs([v.D_perp_mode.value for v, _ in done])}",
                f"r/(2k0²) {_over_runs([d for _, d in done])}",
                f"a* {_over_runs([v.reduced_shear_rate.value for v, _ in done])}",
                f"kinetic share {_over_runs([v.kinetic_fraction.value for v, _ in done])}"]))

@@ -268,14 +268,16 @@ def test_viscosity_group_entries_from_a_lammps_gas():
     out = analyse._viscosity(None, settings, frames, 400, 0.4, 1.0, 200.0, 2.0, decay)
     for key in ("viscosity_ratio_garzo_dufty", "viscosity_ratio_elastic_enskog",
                 "viscosity_ratio_non_newtonian", "viscosity_ratio_non_newtonian_kinetic",
-                "D_perp_measured_viscosity",
+                "D_perp_measured_viscosity", "D_perp_mode_from_stress", "mode_inertia",
                 "D_perp_from_decay_rate", "reduced_shear_rate", "viscosity_kinetic_fraction"):
         assert analyse.is_entry(out[key]) and out[key]["window"] == [200.0, 300.0], key
     D = out["D_perp_from_decay_rate"]["value"]
     assert D == pytest.approx(0.0170 / (2 * (2 * np.pi / settings["L"]) ** 2))
-    assert out["D_perp_measured_viscosity"]["theory"] == pytest.approx(D)
-    # a positive viscosity (its value is tested in tests/test_viscosity.py, slow)
+    assert out["D_perp_mode_from_stress"]["theory"] == pytest.approx(D)
+    # a positive viscosity (its value is tested in tests/test_viscosity.py, slow); a uniform
+    # gas's mode has inertia 1 within the strips' count noise (~25 disks a strip)
     assert 0.0 < out["D_perp_measured_viscosity"]["value"] < 1.0
+    assert out["mode_inertia"]["value"] == pytest.approx(1.0, abs=0.1)
     strips = out["eta_eff_strips"]
     assert len(strips["psi"]) == analyse.PROFILE_BINS and "eta_over_garzo_dufty" in strips
     with pytest.raises(ValueError, match="viscosity window 0"):

@@ -46,10 +46,26 @@ def test_strip_sample_recovers_the_planted_kinetic_stress_temperature_and_shear_
     assert np.allclose(sample.shear_rate, planted_rate, atol=6 * k0 * math.sqrt(2 * T / n))
     # T per strip: Maxwellian sem T·(1/count)^½ (two components)
     assert np.all(np.abs(sample.temperature - T) < 4 * T / np.sqrt(counts))
+    # (k0 part of the flow)² per strip: A² times the exact strip mean of cos²(k0y + θ)
+    planted_u2 = A ** 2 * (0.5 + (np.sin(2 * (k0 * hi + theta)) - np.sin(2 * (k0 * lo + theta)))
+                           / (4 * k0 * h))
+    assert np.allclose(sample.flow_k0_squared, planted_u2, rtol=6 * math.sqrt(2 * T / n) / A)
     # the other axis: flow along y varying with x gives the same numbers with x and y swapped
     swapped = viscosity.strip_sample(positions[:, ::-1], velocities[:, ::-1], L, flow_axis=1,
                                      n_strips=N_STRIPS)
     assert np.allclose(swapped.kinetic_stress, sample.kinetic_stress, rtol=1e-12, atol=1e-12)
+
+
+def test_mode_inertia_is_one_plus_half_the_density_modulation():
+    # n = n̄(1 + δ cos 2ψ) with the flow A cos ψ: the mode's momentum is n̄A(1 + δ/2); on 16
+    # strips of a k0 wave the strip means lower δ's weight by sinc(2k0h/2)·sinc… (< 0.7% here)
+    k0, h = 2 * np.pi / L, L / 16
+    lo, hi = np.arange(16) * h, (np.arange(16) + 1) * h
+    theta, delta = 0.3, 0.2
+    wave = (np.sin(2 * (k0 * hi + theta)) - np.sin(2 * (k0 * lo + theta))) / (2 * k0 * h)
+    counts, u2 = 1 + delta * wave, 0.5 + 0.5 * wave     # strip means of n/n̄ and cos²ψ
+    assert viscosity.mode_inertia(counts, u2) == pytest.approx(1 + delta / 2, rel=7e-3)
+    assert viscosity.mode_inertia(np.ones(16), u2) == pytest.approx(1.0)
 
 
 def test_strip_sample_refuses_bad_parameters():
