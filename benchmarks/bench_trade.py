@@ -1,4 +1,4 @@
-"""Speed against accuracy on the reference scene (N = 400, phi = 0.4, alpha = 0.85).
+"""Speed against accuracy on the reference scene (N = 400, phi = 0.4, alpha = 0.85 or --alpha).
 
 For each setting (contact fraction kappa, steps per contact n_c, calibrated dashpot or not) it
 measures, in one run on one machine:
@@ -12,6 +12,8 @@ Prints a Markdown table, writes trade.json and the plot error-vs-cost with its P
 
     .venv/bin/python benchmarks/bench_trade.py --out results/trade            (~15 min on 2 cores)
     .venv/bin/python benchmarks/bench_trade.py --out /tmp/t --quick           (a minute: plumbing)
+    .venv/bin/python benchmarks/bench_trade.py --alpha 0.5 --out results/trade_a0.5 ...
+                                                (another restitution: the presets per alpha)
 """
 
 from __future__ import annotations
@@ -88,6 +90,7 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", default="results/trade")
     p.add_argument("--N", type=int, default=400)
+    p.add_argument("--alpha", type=float, default=0.85, help="restitution of the scene")
     p.add_argument("--kappas", type=float, nargs="+", default=[0.04, 0.02, 0.01, 0.005])
     p.add_argument("--steps-per-contact", type=int, nargs="+", default=[10, 20, 50])
     p.add_argument("--calibrated-steps", type=int, nargs="+", default=[5, 10])
@@ -103,7 +106,7 @@ def main() -> int:
         args.N, args.kappas, args.steps_per_contact, args.calibrated_steps = 100, [0.04, 0.02], [10, 20], [5]
         args.seeds, args.tau_short, args.tau_long, args.long, args.long_seeds = [1, 2], 5.0, 30.0, ["0.04:10:1"], [1, 2]
     out = Path(args.out)
-    base = RunSettings(N=args.N, phi=0.4, alpha=0.85, tau_end=args.tau_short, dump_tau=())
+    base = RunSettings(N=args.N, phi=0.4, alpha=args.alpha, tau_end=args.tau_short, dump_tau=())
     window = (1.0, args.tau_short)
     started = time.perf_counter()
     plain = short_grid(base, tuple(args.kappas), tuple(args.steps_per_contact), tuple(args.seeds), False, out, window)
@@ -145,7 +148,7 @@ def main() -> int:
           + ", ".join(f"{x:.3e}" for x in per_step) + ")")
     (out / "trade.json").write_text(json.dumps(dict(limits=limits, rows=rows, long=long_rows,
                                                     seconds_per_step=seconds_per_step,
-                                                    total_seconds=total, N=args.N, seeds=args.seeds,
+                                                    total_seconds=total, N=args.N, alpha=args.alpha, seeds=args.seeds,
                                                     tau_short=args.tau_short, tau_long=args.tau_long), indent=2))
     print_table(rows, limits, long_rows)
     plot(rows, out / "trade")
