@@ -11,6 +11,7 @@ commands:
     report-pages --summary FILE --runs RUN... --out DIR      summary and provenance as HTML
     stiff-limit --table SUMMARY | --plan   the stiff-limit block of a summary.json; κ-ladder costs
     regimes RUN...                      each run's measured regime beside the theory's
+    convergence --out DIR ...           the kappa x n_c grid of early rates (runs the driver)
 """
 
 import importlib
@@ -28,6 +29,7 @@ COMMANDS = {
     "report-pages": "analysis.report_pages",
     "stiff-limit": "analysis.stiff_limit",
     "regimes": "analysis.regimes",
+    "convergence": "analysis.convergence",
 }
 
 

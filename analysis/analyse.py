@@ -326,7 +326,7 @@ def cooling_rate(timeseries, alpha, window=EARLY_RATES_WINDOW) -> float:
 
 def early_rates(timeseries, phi, alpha, window=EARLY_RATES_WINDOW) -> dict:
     """Both early rates: the one implementation (analysis.json, hence the sweep and the
-    stiff-limit stage, and driver.convergence's grid read these)."""
+    stiff-limit stage, and analysis.convergence's grid read these)."""
     return {"collision_rate": collision_rate(timeseries, phi, window),
             "cooling_rate": cooling_rate(timeseries, alpha, window)}
 

@@ -3,7 +3,7 @@
 For each setting (contact fraction kappa, steps per contact n_c, calibrated dashpot or not) it
 measures, in one run on one machine:
 - cost: wall seconds of the runs and microseconds per particle-collision;
-- error against the kappa -> 0, n_c -> inf limit (driver.convergence: X0 + a kappa + b/n_c fitted on
+- error against the kappa -> 0, n_c -> inf limit (analysis.convergence: X0 + a kappa + b/n_c fitted on
   the uncalibrated grid) of the restitution, the collision rate and the cooling rate per
   collision (short runs to tau_short, several seeds);
 - for the settings in --long, the late-time E/T̄ and A/v̄0 at tau_long (analysis.analyse) over
@@ -31,8 +31,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from driver.convergence import (OBSERVABLES, ConvergenceCheck, collision_rate_ratio,  # noqa: E402
-                                cooling_rate_ratio, read_timeseries_csv)
+from analysis.convergence import OBSERVABLES, ConvergenceCheck  # noqa: E402
 from driver.settings import RunSettings  # noqa: E402
 
 
@@ -165,7 +164,7 @@ def print_table(rows, limits, long_rows):
               f"{r['restitution_error']:+.4f} | "
               f"{r['collision_rate_error']:+.4f} ± {r['collision_rate_error_sem']:.4f} | "
               f"{r['cooling_rate_error']:+.4f} ± {r['cooling_rate_error_sem']:.4f} | {'★' if r['pareto'] else ''} |")
-    print("errors: the fitted correction a κ + b/n_c of each grid (driver.convergence) relative to its limit, ± 1 s.e.")
+    print("errors: the fitted correction a κ + b/n_c of each grid (analysis.convergence) relative to its limit, ± 1 s.e.")
     print("\nlimits (κ → 0, n_c → ∞), plain grid: " + ", ".join(f"{n} = {limits[n]['value']:.4f} ± {limits[n]['sem']:.4f}" for n in OBSERVABLES))
     if long_rows:
         print("\n| κ | n_c | calibrated | s per run to τ_long | E/T̄ | A/v̄0 |")

@@ -62,8 +62,6 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m driver",
                                      description="Freely cooling inelastic hard disks in LAMMPS")
     sub = parser.add_subparsers(dest="command", required=True)
-    sub.add_parser("convergence", help="stiffness-convergence check (python -m driver convergence -h)",
-                   add_help=False)
     run = sub.add_parser("run", help="run (or resume) one freely cooling gas into a folder")
     run.add_argument("--out", required=True, help="run folder (created; resumed if it exists)")
     plain = sub.add_parser("lmp-command", help="write the initial state to a data file and print "
@@ -157,9 +155,10 @@ def lmp_command(settings: RunSettings, data: str, go: str = "yes", bare_steps: i
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    if argv and argv[0] == "convergence":        # its own options: python -m driver convergence -h
-        from driver.convergence import main as convergence_main
-        return convergence_main(argv[1:])
+    if argv and argv[0] == "convergence":
+        print("python -m driver: the stiffness-convergence grid is `python -m analysis convergence` "
+              "(it measures with the analysis)", file=sys.stderr)
+        return 2
     args = _parser().parse_args(argv)
     values = {f.name: getattr(args, f.name) for f in fields(RunSettings)}
     if getattr(args, "no_rescale", False):

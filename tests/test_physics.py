@@ -115,12 +115,11 @@ def test_other_bad_input():
 # ---------------------------------------------------------------- layering
 @pytest.mark.parametrize("modules, forbidden", [
     ("physics.units, physics.checks, physics.gas", ("analysis", "driver")),
-    ("driver.settings, driver.initial_state, driver.convergence, driver.run, driver.scene",
+    ("driver.settings, driver.initial_state, driver.run, driver.scene, driver.__main__",
      ("analysis",)),
 ])
 def test_physics_is_the_bottom_layer(modules, forbidden):
-    # a fresh interpreter: which packages importing these modules loads (lazy imports excepted:
-    # driver.convergence draws its figure with analysis.figures.style inside the function)
+    # a fresh interpreter: which packages importing these modules loads
     code = (f"import sys; import {modules}; "
             f"print(sorted({{m.split('.')[0] for m in sys.modules}} & set({forbidden!r})))")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
@@ -150,3 +149,14 @@ def test_a_run_made_with_other_physics_numbers_is_another_run(tmp_path, policy):
     else:
         assert run.compute().status == "complete"
         assert json.loads((tmp_path / "run.json").read_text())["L"] == settings.box_length
+
+
+def test_the_driver_imports_nothing_from_analysis_not_even_lazily():
+    # the import test above sees module-level imports only; an import inside a function would
+    # make the driver depend on post-processing all the same
+    import re
+    offenders = [f"{path.relative_to(ROOT)}:{number}"
+                 for path in sorted((ROOT / "driver").glob("*.py"))
+                 for number, line in enumerate(path.read_text().splitlines(), 1)
+                 if re.match(r"\s*(from analysis\b|import analysis\b)", line)]
+    assert offenders == []

@@ -64,7 +64,7 @@ def check_stiff_limit():
             "config 'convergence': the pipeline's convergence rule is retired; the stiff-limit "
             "stage replaces it (config 'stiff_limit', on by default: every reported number "
             "against kappa at the sweep's settings, docs/stiff-limit.md). Set convergence: "
-            "{enabled: false}; the early-rate grid alone is `python -m driver convergence`")
+            "{enabled: false}; the early-rate grid alone is `python -m analysis convergence`")
     if not STIFF["enabled"]:
         return
     N = STIFF["N"]

@@ -246,7 +246,7 @@ properties:
     description: >
       Retired: enabled true is refused at plan time. The stiff-limit stage (stiff_limit)
       replaces the pipeline's convergence rule; the early-rate grid alone is
-      `python -m driver convergence`.
+      `python -m analysis convergence`.
     properties:
       enabled: {type: boolean, default: false}
       args:

@@ -6,7 +6,7 @@ Runs the freely cooling scene on a grid of contact fractions kappa and steps per
 and reports every setting's distance from the limit X0 with its error, flagging those further
 than a tolerance the user sets.
 
-    python -m driver convergence --out results/convergence --N 400 --phi 0.4 --alpha 0.85 \\
+    python -m analysis convergence --out results/convergence --N 400 --phi 0.4 --alpha 0.85 \\
         --kappas 0.04 0.02 0.01 --steps-per-contact 10 20 50 --seeds 1 2 3 4 5 6 7 8 --tau-end 6
 
 Observables (all dimensionless, all -> a known value for IHS where theory has one):
@@ -18,8 +18,10 @@ Observables (all dimensionless, all -> a known value for IHS where theory has on
 A setting's distance from the limit is the fitted correction a κ + b/n_c (error from the fit
 covariance); the limit itself carries the statistical error of the fit.
 
-The two gas observables are analysis.analyse.collision_rate / cooling_rate (imported lazily:
-one implementation, the one analysis.json carries). For every number the sweep reports, at the
+The two gas observables are analysis.analyse.collision_rate / cooling_rate on the run's
+timeseries.csv as analysis.reading reads it: one implementation, the one analysis.json carries.
+The check runs its grid through the driver (driver.run.CoolingRun, imported where it runs); the
+driver imports nothing from analysis. For every number the sweep reports, at the
 sweep's own settings, use the pipeline's stiff-limit stage (config stiff_limit, on by default;
 docs/stiff-limit.md); this command stays as the benchmarks' early-rate κ × n_c grid.
 """
@@ -36,6 +38,9 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis.analyse import EARLY_RATES_WINDOW, collision_rate, cooling_rate
+from analysis.reading import read_timeseries
+
 
 OBSERVABLES = ("restitution", "collision_rate", "cooling_rate")
 # The discrete collision converges to the nominal restitution by construction (the damping is
@@ -45,31 +50,10 @@ KNOWN_LIMITS = {"restitution": 1.0}
 # τ window of the gas observables: after the first collision (the random start has a low contact
 # value) and before the shear mode has grown (E includes the flow: at N = 400 the flow energy is
 # visible in the cooling rate by τ ~ 10)
-DEFAULT_WINDOW = (1.0, 6.0)
+DEFAULT_WINDOW = EARLY_RATES_WINDOW
 
 
 # --- measurements on one run folder ---------------------------------------------------------
-
-def read_timeseries_csv(run_dir: Path) -> dict:
-    data = np.genfromtxt(Path(run_dir) / "timeseries.csv", delimiter=",", names=True)
-    return {name: np.asarray(data[name], dtype=float) for name in data.dtype.names}
-
-
-def collision_rate_ratio(ts: dict, phi: float, window=DEFAULT_WINDOW) -> float:
-    """Collisions per particle over the window divided by what Enskog predicts at E(t) = T(t):
-    analysis.analyse.collision_rate (one implementation; the pipeline's analysis.json)."""
-    from analysis.analyse import collision_rate
-
-    return collision_rate(ts, phi, window)
-
-
-def cooling_rate_ratio(ts: dict, alpha: float, window=DEFAULT_WINDOW) -> float:
-    """−d ln E / dτ over the window divided by Haff's 2 γ0 = (1 − α²)/2:
-    analysis.analyse.cooling_rate (one implementation)."""
-    from analysis.analyse import cooling_rate
-
-    return cooling_rate(ts, alpha, window)
-
 
 def discrete_restitution_of_run(folder: Path) -> float:
     """The mean restitution of the run's discrete collision, as its pair style published it
@@ -157,11 +141,11 @@ class ConvergenceCheck:
                     wall += json.loads((folder / "run.json").read_text()).get("wall_seconds_last_session", 0.0)
                 else:
                     wall += time.perf_counter() - start
-                ts = read_timeseries_csv(folder)
+                ts = read_timeseries(folder)
                 values["restitution"].append(discrete_restitution_of_run(folder)
                                              / self.base.alpha)
-                values["collision_rate"].append(collision_rate_ratio(ts, self.base.phi, self.window))
-                values["cooling_rate"].append(cooling_rate_ratio(ts, self.base.alpha, self.window))
+                values["collision_rate"].append(collision_rate(ts, self.base.phi, self.window))
+                values["cooling_rate"].append(cooling_rate(ts, self.base.alpha, self.window))
             row = dict(kappa=kappa, steps_per_contact=nc, seeds=len(self.seeds), wall_seconds=wall)
             for name, v in values.items():
                 v = np.asarray(v)
@@ -313,7 +297,7 @@ def plot(check: ConvergenceCheck, stem: Path) -> None:
 def main(argv=None) -> int:
     from driver.settings import RunSettings
     defaults = RunSettings()
-    p = argparse.ArgumentParser(prog="python -m driver convergence", description=__doc__,
+    p = argparse.ArgumentParser(prog="python -m analysis convergence", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", default="results/convergence", metavar="DIR",
                    help="folder for the grid's runs and convergence.{json,md,png,pdf} "
@@ -350,7 +334,7 @@ def main(argv=None) -> int:
         check = ConvergenceCheck(base, tuple(args.kappas), tuple(args.steps_per_contact),
                                  tuple(args.seeds), window, args.tolerance, Path(args.out))
     except ValueError as error:
-        print(f"python -m driver convergence: {error}", file=sys.stderr)
+        print(f"python -m analysis convergence: {error}", file=sys.stderr)
         return 2
     from mpi4py import MPI
     check.compute(MPI.COMM_WORLD)
