@@ -473,6 +473,8 @@ def test_two_scenes_end_to_end(tmp_path):
     assert agreement["agree"] == sum(e["regime_measured"] == e["regime_theory"] for e in scenes)
     for ext in ("png", "pdf"):
         assert (results / "figures" / f"stability_diagram.{ext}").stat().st_size > 1000
+        for scene in ("phi0.4_alpha0.5", "phi0.4_alpha0.85"):    # figure 6 of each scene
+            assert (results / "scenes" / scene / "figures" / f"fig6_sweep.{ext}").is_file()
 
     again = snakemake(tmp_path, "-n", *SCENES_CONFIG)
     assert "Nothing to be done" in again.stdout + again.stderr, again.stdout[-3000:]

@@ -429,3 +429,27 @@ def test_hydro_entry_is_byte_reproducible():
     first, second = (json.dumps(hydro_entry(100, 0.4, 0.85, 300.0), sort_keys=True)
                      for _ in range(2))
     assert first == second
+
+
+def test_figure_6_of_one_scene_of_several(tmp_path):
+    from analysis.figures import sweep_figures
+
+    a = planted_sweep(tmp_path / "a", Ns=(100, 200), seeds=(1, 2))
+    b = [write_run(tmp_path / "b" / f"N{N}", N, 1, {"B": 1e-5}, settings={"alpha": 0.7})
+         for N in (50, 300)]
+    for folder in a:
+        write_timeseries(folder, json.loads((folder / "run.json").read_text())["N"], 1.3e-5,
+                         -50.0)
+    summary = sw.SizeSweep().compute(a + b).summary
+    view = sweep_figures.scene_summary(summary, 0.4, 0.85)
+    assert [r["N"] for r in view["runs"]] == [100, 200]
+    assert view["sweep"]["N_fit"] == summary["sweeps"][1]["N_fit"] == [100, 200]
+    with pytest.raises(ValueError, match="no scene phi = 0.4, alpha = 0.5"):
+        sweep_figures.scene_summary(summary, 0.4, 0.5)
+    path = sw.write_summary(summary, tmp_path / "summary.json")
+    stem = tmp_path / "fig" / "fig6"
+    with pytest.raises(SystemExit):       # several scenes: which one must be said
+        sweep_figures.main(["--summary", str(path), "--runs", *map(str, a), "--out", str(stem)])
+    sweep_figures.main(["--summary", str(path), "--scene", "0.4", "0.85", "--runs",
+                        *map(str, a), "--out", str(stem)])
+    assert (tmp_path / "fig" / "fig6.png").is_file() and (tmp_path / "fig" / "fig6.pdf").is_file()

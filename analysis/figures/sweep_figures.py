@@ -197,7 +197,8 @@ def plot_growth_rates(ax, summary: dict) -> None:
     ax.axhline(0.0, color="0.5", lw=0.8)
     ax.set_xlabel(r"wave number $k$  [$1/\sigma$]")
     ax.set_ylabel(r"shear-mode growth rate $z_\perp$  [per collision]")
-    ax.legend(loc="lower left", fontsize=8)
+    if ax.get_legend_handles_labels()[0]:     # nothing drawn (no rates): no empty legend
+        ax.legend(loc="lower left", fontsize=8)
 
 
 def sweep_figure(summary: dict, run_dirs):
@@ -207,6 +208,19 @@ def sweep_figure(summary: dict, run_dirs):
     plot_growth_rates(right, summary)
     fig.tight_layout()
     return fig
+
+
+def scene_summary(summary: dict, phi: float, alpha: float) -> dict:
+    """The one-sweep view ({"runs", "sweep"}) of scene (φ, α) of a summary of several scenes
+    (analysis/sweep.py: "runs" of every scene, "sweeps" one per scene)."""
+    runs = [r for r in summary["runs"] if r["phi"] == phi and r["alpha"] == alpha]
+    sweeps = [s for s in summary.get("sweeps", []) if s["phi"] == phi and s["alpha"] == alpha]
+    if not runs or len(sweeps) != 1:
+        scenes = sorted({(r["phi"], r["alpha"]) for r in summary["runs"]})
+        raise ValueError(f"no scene phi = {phi:g}, alpha = {alpha:g} in the summary "
+                         f"(scenes: {scenes})")
+    return {"runs": runs, "sweep": {k: v for k, v in sweeps[0].items()
+                                    if k not in ("phi", "alpha")}}
 
 
 def main(argv=None):
@@ -221,8 +235,17 @@ def main(argv=None):
                              "analysis.json)")
     parser.add_argument("--out", required=True, metavar="STEM",
                         help="output path without suffix; writes STEM.png and STEM.pdf")
+    parser.add_argument("--scene", nargs=2, type=float, metavar=("PHI", "ALPHA"),
+                        help="with a summary of several scenes: draw this (phi, alpha) one")
     args = parser.parse_args(argv)
     summary = json.loads(Path(args.summary).read_text())
+    if args.scene:
+        try:
+            summary = scene_summary(summary, *args.scene)
+        except ValueError as error:
+            parser.error(f"--scene: {error}")
+    elif "sweep" not in summary:
+        parser.error(f"{args.summary} holds several scenes: choose one with --scene PHI ALPHA")
     fig = sweep_figure(summary, args.runs)
     png, pdf = save_figure(fig, args.out)
     plt.close(fig)

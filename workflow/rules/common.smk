@@ -334,6 +334,12 @@ def all_run_dirs():
     return [run_dir(N, s, scene) for scene in SCENES for N in scene["N"] for s in SEEDS]
 
 
+def scene_run_dirs(ident):
+    """The run folders of scene `ident` (`scenes:`)."""
+    scene = SCENE_BY_ID[ident]
+    return [run_dir(N, s, scene) for N in scene["N"] for s in SEEDS]
+
+
 def driver_settings(accuracy_settings=None, scene=None):
     """The driver options shared by every run of a scene (N and seed come from the
     wildcards); the scene is the first unless given, its accuracy settings unless given (the
@@ -402,8 +408,11 @@ def final_targets():
         f"{RESULTS}/config.yaml",
         f"{RESULTS}/summary.json",
     ]
-    if not MULTI_SCENE:   # figure 6 is one N-sweep's (several scenes: their diagram)
+    if not MULTI_SCENE:   # figure 6 of the one N-sweep, or of each scene
         targets += [f"{RESULTS}/figures/fig6_sweep.png", f"{RESULTS}/figures/fig6_sweep.pdf"]
+    else:
+        targets += [f"{sc['dir']}/figures/fig6_sweep.{ext}" for sc in SCENES
+                    for ext in ("png", "pdf")]
     targets += diagram_figure_files()
     targets += run_figure_dirs()
     if config.get("theory_figures", True):

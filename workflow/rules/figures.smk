@@ -122,3 +122,35 @@ if MULTI_SCENE:
         params:
             run=lambda wc: run_dir(wc.N, wc.seed, SCENE_BY_ID[wc.scene]),
             py=PY,
+
+
+if MULTI_SCENE:
+    localrules:
+        sweep_figures_scene,
+
+    # figure 6 of each scene: its E(t) tails (also where the N^3 tail law does not hold), B N^3
+    # and the shear-mode growth, from the scene's part of summary.json (--scene)
+    rule sweep_figures_scene:
+        input:
+            summary=f"{RESULTS}/summary.json",
+            markers=lambda wc: [f"{d}/run.complete" for d in scene_run_dirs(wc.scene)],
+            code=ANALYSIS_CODE,
+            settings=settings_record("sweep", {"runs": all_run_dirs()}),
+        output:
+            png=report(
+                f"{RESULTS}/scenes/{{scene}}/figures/fig6_sweep.png",
+                caption="../report/fig6.rst",
+                category="Sweep",
+                subcategory="{scene}",
+            ),
+            pdf=f"{RESULTS}/scenes/{{scene}}/figures/fig6_sweep.pdf",
+        log:
+            f"{RESULTS}/logs/figures/{{scene}}/fig6.log",
+        params:
+            runs=lambda wc: " ".join(scene_run_dirs(wc.scene)),
+            scene=lambda wc: f"{SCENE_BY_ID[wc.scene]['phi']} {SCENE_BY_ID[wc.scene]['alpha']}",
+            stem=lambda wc, output: output.png[: -len(".png")],
+            py=PY,
+        shell:
+            "{params.py} -m analysis.figures.sweep_figures --summary {input.summary}"
+            " --scene {params.scene} --runs {params.runs} --out {params.stem} > {log} 2>&1"
