@@ -12,6 +12,7 @@ commands:
     stiff-limit --table SUMMARY | --plan   the stiff-limit block of a summary.json; κ-ladder costs
     regimes RUN...                      each run's measured regime beside the theory's
     convergence --out DIR ...           the kappa x n_c grid of early rates (runs the driver)
+    viscosity RUN... [--phase-table]    the shear stress of the late shear state: eta_eff, D_perp
 """
 
 import importlib
@@ -30,6 +31,7 @@ COMMANDS = {
     "stiff-limit": "analysis.stiff_limit",
     "regimes": "analysis.regimes",
     "convergence": "analysis.convergence",
+    "viscosity": "analysis.viscosity",
 }
 
 

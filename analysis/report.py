@@ -44,6 +44,9 @@ BEYOND_ZEROTH_ORDER = {
     "shear_amplitude_over_v0": +1, "shear_amplitude_over_v0_late": +1,
     "E_over_T": +1, "E_over_T_late": +1, "B": +1,
     "T_decay_rate": -1, "T_decay_rate_from_omega": -1,
+    # the measured shear stress is below the Navier-Stokes (Enskog) one: shear thinning at the
+    # late state's reduced shear rate a* ~ 0.2 (docs/hydrodynamics.md)
+    "viscosity_ratio_garzo_dufty": -1, "viscosity_ratio_elastic_enskog": -1,
 }
 # The homogeneous cooling state cools ~2.5 % slower per collision than (1 − α²)/2 in the stiff
 # limit (the convergence check: 0.975 ± 0.006; velocity correlations beyond molecular chaos).

@@ -46,7 +46,7 @@ stationary that is the decay rate's r/(2k0²) (zeroth order: r = 2x = 2D⊥k0²,
 docs/hydrodynamics.md), a check of the momentum balance with nothing fitted. Errors: the scatter between dumps (one dump's window is
 one sample). Nothing is fitted to the answer.
 
-    python -m analysis.viscosity RUN [RUN ...] [--phase-table]   (mean ± s.e. over the runs)
+    python -m analysis viscosity RUN [RUN ...] [--phase-table]   (mean ± s.e. over the runs)
 """
 from __future__ import annotations
 
