@@ -11,7 +11,8 @@ Summary layout (read by other tools; keep the names)::
                 "<key>": {"mean", "sem"}, "<key>_theory": value, ...}, ... one per N ],
      "sweep": {"exponent": {"mean", "sem"}, "exponent_theory", "B": {"mean", "sem"},
                "B_theory", "B_paper", "chi2", "dof", "N_fit", ["note"], ["skipped"],
-               "exponent_hydro", "N_fit_hydro"},
+               "exponent_hydro", "N_fit_hydro",
+               "exponent_measured_viscosity", "N_fit_measured_viscosity"},
      "scenes": [ {"phi", "alpha", "N", "regime_measured", "regime_theory", "k0",
                   "kstar_perp", "kstar_H", "seeds", "regime_seeds", ...}, ... one per
                  (φ, α, N) ],
@@ -39,6 +40,14 @@ the largest reduced shear rate a* = |∂yu_x|/ω).
 B_hydro follows the runs' stationarity rule (STATIONARY_CHANGE_MAX). sweep "exponent_hydro" is
 the slope of ln(B_hydro·N³) on ln N over the sizes of the measured fit (N_fit; all sizes with a
 B_hydro if that has fewer than 2): a deterministic solution has no standard error.
+
+The measured viscosity (analysis/viscosity.py, analysis.json group "viscosity"): per N the seed
+means of VISCOSITY_QUANTITIES (NaN where a run has none: a short run, or the group switched
+off), and the zeroth-order theory evaluated with the D⊥ the measured shear stress gives the k0
+mode (D_perp_mode_from_stress) in place of Enskog's: "<key>_measured_viscosity" for
+shear_amplitude_over_v0, E_over_T, decay_rate and B. Nothing in it is fitted to the shear state:
+D⊥ comes from P_xy and the shear rate alone. sweep "exponent_measured_viscosity" is the slope of
+ln(B_measured_viscosity·N³) on ln N over the measured fit's sizes, as for the hydrodynamics.
 
 Statistics: over the seeds of one N, "mean" is the seed mean and "sem" the standard error of
 that mean, std(ddof=1)/sqrt(n). With a single seed there is no spread to use: the run's own
@@ -74,6 +83,9 @@ from analysis.reading import read_settings
 # Quantities of analysis.json carried into the summary (E, T_bar, v0 are at the final τ).
 QUANTITIES = ("shear_amplitude_over_v0", "E_over_T", "T_e_fit", "T_e_from_omega", "t_e", "B",
               "dT_dn_ratio", "T_bar", "E", "v0", "decay_rate", "collision_rate", "cooling_rate")
+# Of the measured viscosity (analysis.json group "viscosity"), carried when a run has them.
+VISCOSITY_QUANTITIES = ("D_perp_mode_from_stress", "D_perp_from_decay_rate",
+                        "viscosity_ratio_garzo_dufty", "mode_inertia", "reduced_shear_rate")
 # Summary names that analysis.json spells otherwise (decay_rate: r of T̄ ≃ T_e e^{−rτ}, τ > 200)
 ANALYSIS_KEYS = {"decay_rate": "T_decay_rate"}
 # Settings that must agree between all runs of one sweep (phi, alpha fixed; N varies).
@@ -141,6 +153,10 @@ def load_run(run_dir) -> RunResult:
             reference = reference.get("value")
         if reference is not None and "theory_sem" not in entry:
             theory[key] = float(reference)
+    for key in VISCOSITY_QUANTITIES:     # optional: NaN where the run has no viscosity group
+        entry = analysis.get(key)
+        values[key] = ((_number(entry.get("value")), _number(entry.get("sem")))
+                       if isinstance(entry, dict) else (float("nan"), float("nan")))
     skipped = dict(skipped)
     stop = str(settings.get("stop_reason", ""))
     change = _number((analysis.get("E_over_T_change") or {}).get("value"))
@@ -347,9 +363,11 @@ def hydro_entry(N, phi, alpha, tau_end) -> dict:
     return entry
 
 
-def hydro_exponent(sizes, N_fit) -> dict:
-    """Slope of ln(B_hydro·N^{6/d}) on ln N over N_fit (module docstring); {} with < 2 sizes."""
-    B = {s["N"]: s.get("B_hydro", float("nan")) for s in sizes}
+def model_exponent(sizes, N_fit, suffix) -> dict:
+    """Slope of ln(B_<suffix>·N^{6/d}) on ln N over N_fit (all sizes with a B_<suffix> if N_fit
+    has fewer than 2 of them): {"exponent_<suffix>", "N_fit_<suffix>"}, {} with < 2 sizes. A
+    model's B has no scatter between seeds, so the slope has no standard error."""
+    B = {s["N"]: s.get(f"B_{suffix}", float("nan")) for s in sizes}
     usable = [N for N in sizes_with_finite(B) if N in N_fit]
     if len(usable) < 2:
         usable = sizes_with_finite(B)
@@ -357,8 +375,28 @@ def hydro_exponent(sizes, N_fit) -> dict:
         return {}
     N = np.array(usable, dtype=float)
     y = np.log(np.array([B[n] for n in usable]) * N ** TAIL_SIZE_EXPONENT)
-    return {"exponent_hydro": float(np.polyfit(np.log(N), y, 1)[0]),
-            "N_fit_hydro": [int(n) for n in usable]}
+    return {f"exponent_{suffix}": float(np.polyfit(np.log(N), y, 1)[0]),
+            f"N_fit_{suffix}": [int(n) for n in usable]}
+
+
+def hydro_exponent(sizes, N_fit) -> dict:
+    """Slope of ln(B_hydro·N^{6/d}) on ln N over N_fit (module docstring); {} with < 2 sizes."""
+    return model_exponent(sizes, N_fit, "hydro")
+
+
+def measured_viscosity_entry(N, phi, alpha, D_perp) -> dict:
+    """The zeroth-order theory at this N with the measured D⊥ (module docstring); {} when the
+    runs measured none."""
+    if not (math.isfinite(D_perp) and D_perp > 0):
+        return {}
+    from analysis import theory
+    return {"shear_amplitude_over_v0_measured_viscosity":
+                float(theory.shear_amplitude(N, phi, alpha, D=D_perp)),
+            "E_over_T_measured_viscosity":
+                float(theory.energy_over_temperature(N, phi, alpha, D=D_perp)),
+            "decay_rate_measured_viscosity":
+                float(theory.temperature_decay_rate(N, phi, alpha, D=D_perp)),
+            "B_measured_viscosity": float(theory.tail_amplitude_B(phi, alpha, D=D_perp))}
 
 
 def sizes_with_finite(values: dict) -> list:
@@ -450,6 +488,13 @@ class _SceneSweep:
                 entry[key] = {"mean": mean, "sem": sem}
                 if key in group[0].theory:
                     entry[f"{key}_theory"] = group[0].theory[key]
+            if any(math.isfinite(r.values["D_perp_mode_from_stress"][0]) for r in group):
+                for key in VISCOSITY_QUANTITIES:
+                    mean, sem = seed_statistics([r.values[key][0] for r in group],
+                                                [r.values[key][1] for r in group])
+                    entry[key] = {"mean": mean, "sem": sem}
+                entry.update(measured_viscosity_entry(
+                    N, entry["phi"], entry["alpha"], entry["D_perp_mode_from_stress"]["mean"]))
             growth = shear_mode_growth(group)
             if growth is not None:
                 entry["growth"] = growth
@@ -486,6 +531,7 @@ class _SceneSweep:
             sweep["growth"] = growth
         if hydro:
             sweep.update(hydro_exponent(sizes, list(fit.N) if fit else []))
+        sweep.update(model_exponent(sizes, list(fit.N) if fit else [], "measured_viscosity"))
         if fit_note:
             sweep["note"] = fit_note
         skipped = {str(r.path): r.skipped for r in runs if r.skipped}

@@ -453,3 +453,43 @@ def test_figure_6_of_one_scene_of_several(tmp_path):
     sweep_figures.main(["--summary", str(path), "--scene", "0.4", "0.85", "--runs",
                         *map(str, a), "--out", str(stem)])
     assert (tmp_path / "fig" / "fig6.png").is_file() and (tmp_path / "fig" / "fig6.pdf").is_file()
+
+
+def _add_viscosity(folder, D_perp):
+    path = Path(folder) / "analysis.json"
+    analysis = json.loads(path.read_text())
+    for key in sw.VISCOSITY_QUANTITIES:
+        analysis[key] = {"value": 0.9, "sem": 0.01, "window": [200, 600], "theory": None}
+    analysis["D_perp_mode_from_stress"] = {"value": D_perp, "sem": 0.002, "window": [200, 600],
+                                           "theory": None}
+    path.write_text(json.dumps(analysis))
+
+
+def test_measured_viscosity_per_N_and_the_theory_with_it(tmp_path):
+    from analysis import theory
+    folders = planted_sweep(tmp_path, Ns=(100, 200, 400), seeds=(1, 2))
+    D_enskog = float(theory.D_perp(SETTINGS["phi"]))
+    for folder in folders:
+        N, seed = int(folder.parent.name[1:]), int(folder.name[4:])
+        _add_viscosity(folder, D_enskog * (1.0 + 0.01 * seed))   # 1.01 and 1.02 of Enskog's
+    summary = sw.SizeSweep().compute(folders).summary
+    for size in summary["runs"]:
+        D = size["D_perp_mode_from_stress"]
+        assert_allclose(D["mean"], 1.015 * D_enskog, rtol=1e-12)
+        assert_allclose(D["sem"], 0.005 * D_enskog, rtol=1e-9)   # std(1.01, 1.02)/sqrt(2)
+        assert_allclose(size["B_measured_viscosity"],
+                        theory.tail_amplitude_B(SETTINGS["phi"], SETTINGS["alpha"], D=D["mean"]),
+                        rtol=1e-12)
+        assert_allclose(size["shear_amplitude_over_v0_measured_viscosity"],
+                        theory.shear_amplitude(size["N"], SETTINGS["phi"], SETTINGS["alpha"],
+                                               D=D["mean"]), rtol=1e-12)
+    # the same D at every N: B does not depend on N, so B·N³ goes as N³ exactly
+    assert_allclose(summary["sweep"]["exponent_measured_viscosity"], 3.0, atol=1e-9)
+    assert summary["sweep"]["N_fit_measured_viscosity"] == [100, 200, 400]
+
+
+def test_runs_without_a_viscosity_group_carry_no_measured_viscosity(tmp_path):
+    summary = sw.SizeSweep().compute(planted_sweep(tmp_path, Ns=(100, 200), seeds=(1, 2))).summary
+    assert all("D_perp_mode_from_stress" not in s and "B_measured_viscosity" not in s
+               for s in summary["runs"])
+    assert "exponent_measured_viscosity" not in summary["sweep"]
