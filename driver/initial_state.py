@@ -4,7 +4,8 @@ Pure numpy, deterministic from the seed. The driver builds it on rank 0 and broa
 state is the same for any MPI rank count.
 
 Positions (periodic square box [0, L)^2, L from N and phi):
-* phi <= RSA_MAX_PHI: random sequential addition (batches of candidates tested with a cKDTree);
+* phi <= RSA_MAX_PHI: random sequential addition (batches of candidates tested with the cell
+  list of driver/periodic_neighbours.py);
 * above: a square lattice melted with hard-disk Monte Carlo sweeps (all disks move at once; a
   move is kept when the new position overlaps no current disk and no other kept move).
 The square lattice caps phi below PHI_MAX_LATTICE(N) = pi N / (4 ceil(sqrt N)^2) (pi/4 for a
@@ -23,6 +24,7 @@ import math
 
 import numpy as np
 
+from driver.periodic_neighbours import cross_pairs, pairs
 from physics.gas import box_length
 from physics.units import DIAMETER, T0
 
@@ -53,21 +55,13 @@ def check_packing(N: int, phi: float) -> None:
             f"pi N/(4 ceil(sqrt N)^2) caps it), got {phi!r}")
 
 
-def cKDTree(*args, **kwargs):
-    # scipy costs seconds to import on a cold machine; only a new state needs it
-    from scipy.spatial import cKDTree as tree
-    return tree(*args, **kwargs)
-
-
 def overlapping_pairs(positions: np.ndarray, L: float, diameter: float = DIAMETER) -> np.ndarray:
     """Index pairs (i < j) closer than one diameter under periodic boundaries."""
-    tree = cKDTree(_wrap(positions, L), boxsize=L)
-    pairs = tree.query_pairs(diameter * (1.0 - 1e-12), output_type="ndarray")
-    return pairs
+    return pairs(_wrap(positions, L), L, diameter * (1.0 - 1e-12))
 
 
 def _wrap(positions: np.ndarray, L: float) -> np.ndarray:
-    # np.mod can round a tiny negative coordinate up to exactly L, which cKDTree refuses
+    # np.mod can round a tiny negative coordinate up to exactly L, outside the box
     wrapped = np.mod(positions, L)
     wrapped[wrapped >= L] = 0.0
     return wrapped
@@ -143,15 +137,13 @@ def _random_sequential_addition(N: int, L: float, rng: np.random.Generator,
         candidates = rng.uniform(0.0, L, size=(max(2 * need, 16), 2))
         candidates[candidates >= L] = 0.0
         if len(placed):
-            hits = cKDTree(placed, boxsize=L).query_ball_point(candidates, diameter,
-                                                               return_length=True)
-            candidates = candidates[hits == 0]
+            hit, _ = cross_pairs(candidates, placed, L, diameter)
+            candidates = candidates[np.bincount(hit, minlength=len(candidates)) == 0]
         if len(candidates) == 0:
             continue
         # within the batch, a later candidate loses to an earlier one it overlaps
-        pairs = cKDTree(candidates, boxsize=L).query_pairs(diameter, output_type="ndarray")
         keep = np.ones(len(candidates), dtype=bool)
-        for i, j in pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]:
+        for i, j in pairs(candidates, L, diameter):     # sorted by (i, j)
             if keep[i]:
                 keep[j] = False
         placed = np.vstack([placed, candidates[keep][:need]])
@@ -181,14 +173,12 @@ def _mc_sweep(positions: np.ndarray, L: float, step: float, rng: np.random.Gener
     """Move every disk at once; keep moves that overlap no current disk and no other kept move."""
     N = len(positions)
     trial = _wrap(positions + rng.uniform(-step, step, size=positions.shape), L)
-    old_tree = cKDTree(positions, boxsize=L)
-    near = cKDTree(trial, boxsize=L).sparse_distance_matrix(old_tree, diameter,
-                                                            output_type="ndarray")
+    moved, old = cross_pairs(trial, positions, L, diameter)
     ok = np.ones(N, dtype=bool)
-    ok[near["i"][near["i"] != near["j"]]] = False
+    ok[moved[moved != old]] = False
     # two kept moves may now overlap each other: drop both (their old positions were checked)
     idx = np.flatnonzero(ok)
-    clash = cKDTree(trial[idx], boxsize=L).query_pairs(diameter, output_type="ndarray")
+    clash = pairs(trial[idx], L, diameter)
     ok[idx[clash.ravel()]] = False
     new = positions.copy()
     new[ok] = trial[ok]

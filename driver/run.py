@@ -571,7 +571,7 @@ class CoolingRun:
 
 def _versions() -> dict:
     out = {"python": platform.python_version()}
-    for package in ("lammps", "numpy", "mpi4py", "scipy"):
+    for package in ("lammps", "numpy", "mpi4py"):
         try:
             out[package] = metadata.version(package)
         except metadata.PackageNotFoundError:

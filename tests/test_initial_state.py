@@ -84,3 +84,17 @@ def test_bad_N_is_refused(N):
 def test_results_need_compute():
     with pytest.raises(RuntimeError, match="compute"):
         InitialState(10, 0.3, seed=1).positions
+
+
+def test_making_a_state_does_not_import_scipy():
+    # scipy's import costs 0.3-0.7 s, a quarter of a short run; the cell list needs numpy only
+    import subprocess
+    import sys
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    code = ("import sys; from driver.initial_state import InitialState; "
+            "InitialState(400, 0.4, 1).compute(); InitialState(100, 0.7, 1).compute(); "
+            "print('scipy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"
