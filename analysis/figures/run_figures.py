@@ -125,10 +125,12 @@ def plot_shear_profile(frame, N, phi, alpha, ax=None, hydro=None):
     return fig
 
 
-def plot_energy_temperature(timeseries, frames, N, phi, alpha,
-                            tau_fit_min=analyse.TAU_FIT_MIN, ax=None, hydro=None):
+def plot_energy_temperature(timeseries, frames, N, phi, alpha, analysis=None, ax=None,
+                            hydro=None):
     """Figure 5: E(τ) and T̄(τ) (log scale) with Haff's and the shear state's laws, and
-    (hydro: a HydroHistory) the 1D Navier–Stokes E(τ) and T̄(τ) from T0 = 1."""
+    (hydro: a HydroHistory) the 1D Navier–Stokes E(τ) and T̄(τ) from T0 = 1. The late law is
+    the run's own fit as analysis.json holds it (`analysis`: its "T_decay_rate" and "T_e_fit",
+    with their window), not a second fit here."""
     from analysis import theory
 
     fig, ax = _new_axes(ax)
@@ -142,24 +144,26 @@ def plot_energy_temperature(timeseries, frames, N, phi, alpha,
                 label="Haff: E0 exp(−2γ0τ)")
     ratio_theory = theory.energy_over_temperature(N, phi, alpha)
     title = "E and T̄"
-    try:
-        decay = fits.fit_temperature_decay(tau_dumps, [t.value for t in T_dumps],
-                                           tau_min=tau_fit_min)
+    fitted = analysis is not None and all(
+        analyse.is_entry(analysis.get(key)) and analysis[key].get("value") is not None
+        for key in ("T_decay_rate", "T_e_fit"))
+    if fitted:
+        r, T_e = analysis["T_decay_rate"]["value"], analysis["T_e_fit"]["value"]
+        tau_fit_min = float(analysis["T_decay_rate"]["window"][0])
         late = np.linspace(tau_fit_min * 0.5, tau.max(), 100)
-        r = decay.rate.value
-        T_fit = decay.T_e.value * np.exp(-r * late)
+        T_fit = T_e * np.exp(-r * late)
         ax.semilogy(late, T_fit, color="C1", linewidth=1.0,
-                    label=f"fit T_e exp(−rτ), τ ≥ {tau_fit_min:g}: r = {r:.4f}")
+                    label=f"fit T_e exp(−rτ), τ ≥ {tau_fit_min:.4g}: r = {r:.4f}")
         # the theory's slope 2x, through the fit at the window's start (T_e is free in theory)
         two_x = theory.temperature_decay_rate(N, phi, alpha)
-        T_start = decay.T_e.value * np.exp(-r * tau_fit_min)
+        T_start = T_e * np.exp(-r * tau_fit_min)
         T_law = T_start * np.exp(-two_x * (late - tau_fit_min))
         ax.semilogy(late, T_law, **THEORY_STYLE,
-                    label=f"theory slope 2x = {two_x:.4f}, through the fit at τ = {tau_fit_min:g}")
+                    label=f"theory slope 2x = {two_x:.4f}, through the fit at τ = {tau_fit_min:.4g}")
         ax.semilogy(late, ratio_theory * T_fit, color="k", linestyle="-.", linewidth=1.2,
                     label="(E/T̄)_theory · fitted T̄")
-    except ValueError as error:  # no late window in a short run
-        print(f"fig5: no late-time law drawn ({error})", file=sys.stderr)
+    else:   # a short run has no late window (analysis.json "skipped" says why)
+        print("fig5: no late-time law drawn (analysis.json has no T̄ decay fit)", file=sys.stderr)
     if hydro is not None:
         ax.semilogy(hydro.tau, hydro.T_bar, **HYDRO_STYLE, label="1D Navier–Stokes T̄ (from T0)")
         ax.semilogy(hydro.tau, hydro.E, color="C2", linestyle=":", linewidth=1.6,
@@ -288,6 +292,8 @@ def make_run_figures(run_dir) -> dict:
                                  f"--allow-partial measures what is readable)")
     timeseries = reading.read_timeseries(run_dir)
     frames = reading.read_frames(run_dir)
+    from analysis.report import load_or_analyse
+    analysis, _ = load_or_analyse(run_dir)     # the numbers the figures draw, measured once
     N, phi, alpha = int(settings["N"]), float(settings["phi"]), float(settings["alpha"])
     final = frames[-1]
     hydro = hydro_history(N, phi, alpha, round(float(final.tau), 6))
@@ -295,7 +301,7 @@ def make_run_figures(run_dir) -> dict:
         "fig3_snapshot": plot_snapshot(final),
         "fig4_shear_profile": plot_shear_profile(final, N, phi, alpha, hydro=hydro),
         "fig5_energy_temperature": plot_energy_temperature(timeseries, frames, N, phi, alpha,
-                                                           hydro=hydro),
+                                                           analysis=analysis, hydro=hydro),
         "fig7_density_temperature": plot_density_temperature(final, phi, alpha, hydro=hydro),
         "haff": plot_haff(timeseries, phi, alpha),
         "shear_growth": plot_shear_growth(frames, phi, alpha),
