@@ -38,7 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.analyse import EARLY_RATES_WINDOW, collision_rate, cooling_rate
+from analysis.analyse import collision_rate, cooling_rate
+from analysis.windows import EARLY_RATES_WINDOW
 from analysis.reading import read_timeseries
 
 

@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from analysis import fits, theory, transport
-from analysis.analyse import TAU_FIT_MIN
+from analysis.windows import TAU_FIT_MIN
 
 D = 2                       # disks
 POINTS_PER_SIGMA = 0.9      # grid points per σ: M = 26 at N = 400 (L = 28.0), converged to 1e-7

@@ -60,7 +60,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis import fits, theory, transport
-from analysis.analyse import PROFILE_BINS, TAU_FIT_MIN
+from analysis.windows import PROFILE_BINS, TAU_FIT_MIN
 from analysis.hydrodynamics import bgk_viscosity_factor
 
 D = 2
@@ -365,7 +365,7 @@ class ShearViscosity:
     """η_eff(y) of a run's late shear state against Enskog and the USF rheology.
 
     Parameters here, `compute(run_dir)` does the work (seconds at N = 400), results as
-    properties. tau_min: the late window (analyse.TAU_FIT_MIN); max_dumps: use only the last
+    properties. tau_min: the late window (analysis/windows.py TAU_FIT_MIN); max_dumps: use only the last
     so many late dumps (None: all)."""
 
     def __init__(self, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU, sample_tau=SAMPLE_TAU,

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import analyse, fits
+from analysis import analyse, fits, windows
 from analysis.figures.style import panel_note, plain_log_ticks, plt, save_figure
 
 THEORY_STYLE = {"color": "k", "linestyle": "--", "linewidth": 1.2}
@@ -180,7 +180,7 @@ def plot_energy_temperature(timeseries, frames, N, phi, alpha, analysis=None, ax
     return fig
 
 
-def plot_density_temperature(frame, phi, alpha, n_bins=analyse.PROFILE_BINS, ax=None, hydro=None):
+def plot_density_temperature(frame, phi, alpha, n_bins=windows.PROFILE_BINS, ax=None, hydro=None):
     """Figure 7: δñ and δT̃ along the gradient, half-period fits, their amplitude ratio, and
     (hydro: a HydroHistory) the 1D Navier–Stokes δñ, δT̃."""
     from analysis import theory
@@ -219,7 +219,7 @@ def plot_density_temperature(frame, phi, alpha, n_bins=analyse.PROFILE_BINS, ax=
     return fig
 
 
-def plot_haff(timeseries, phi, alpha, haff_tau_max=analyse.HAFF_TAU_MAX, ax=None):
+def plot_haff(timeseries, phi, alpha, haff_tau_max=windows.HAFF_TAU_MAX, ax=None):
     """E(t)/E0 versus t at early times against Haff's law (1 + γ0ω0t)^−2."""
     from analysis import theory
 
@@ -240,7 +240,7 @@ def plot_haff(timeseries, phi, alpha, haff_tau_max=analyse.HAFF_TAU_MAX, ax=None
     return fig
 
 
-def plot_shear_growth(frames, phi, alpha, growth_tau_max=analyse.GROWTH_TAU_MAX, ax=None):
+def plot_shear_growth(frames, phi, alpha, growth_tau_max=windows.GROWTH_TAU_MAX, ax=None):
     """The power of each unstable shear mode at the early dumps (1 = noise), with the theory's
     z⊥(k) drawn through it as 1 + β g(τ; z⊥) (β fitted per mode, z fixed). z⊥ itself is fitted
     by the sweep to the mean over seeds. None when there are < 3 early dumps or no unstable k."""
@@ -307,7 +307,7 @@ def make_run_figures(run_dir) -> dict:
         "shear_growth": plot_shear_growth(frames, phi, alpha),
     }
     if figures["shear_growth"] is None:
-        print(f"shear_growth: skipped (fewer than 3 dumps with τ <= {analyse.GROWTH_TAU_MAX:g})",
+        print(f"shear_growth: skipped (fewer than 3 dumps with τ <= {windows.GROWTH_TAU_MAX:g})",
               file=sys.stderr)
     return figures
 
