@@ -1,16 +1,37 @@
-"""Shared fixtures. ``synthetic_run``: a fake run folder in the ARCHITECTURE.md formats.
+"""Shared test material: the one module a test module imports besides the project's code.
 
+Convention: no test module imports another. What two tests share (or a test and the MPI
+subprocess it starts) lives here as plain functions and constants, imported with
+``from conftest import NAME`` and called with the test's own sizes, seeds and scopes (a
+module-scoped fixture in the test module when several tests read one object). The pytest
+fixtures here are per-test folders only: ``synthetic_run`` (a fresh fake run) and
+``snakemake_workdir`` (a private folder, removed afterwards). Imports of project code sit
+inside the functions, so a broken module fails the tests that use it, not the collection of
+every test.
+
+``synthetic_run``: a fake run folder in the ARCHITECTURE.md formats.
 The folder holds run.json, timeseries.csv, dumps/frames.csv and two dumps (τ = 1 and τ = 2) of
 a known configuration: N = 400 disks on a jittered 20 × 20 lattice in L = 28.025 (φ = 0.4, no
 overlaps), velocities = ê_x A cos(k0 y + θ) + Maxwellian noise at the planted T (zero total
 momentum), A = a·sqrt(2T) with scaled amplitude a = 2. The timeseries is a smooth exponential
 decay E = E0 exp(−2 g τ) with planted rate g, dτ/dt = w0 (E/E0)^½ integrated exactly: a format
 fixture with planted numbers (``SyntheticRun``), not a physics check.
+
+The other sections: synthetic states of known structure (regimes, structure), the run that
+follows the theory's laws (``write_theory_run``: analyse, report, report pages, run figures),
+the independent integration of one discrete collision (binary and discrete collision), the
+LAMMPS gases (pair gas and its MPI subprocess; the shear-wave gas of viscosity and analyse),
+and snakemake in a private folder (pipeline, stiff limit).
 """
 
 from __future__ import annotations
 
 import json
+import math
+import shutil
+import subprocess
+import sys
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -35,7 +56,8 @@ class SyntheticRun:
     frames: list = field(default_factory=list)  # dicts: file, step, tau, t, lambda, E, T, A, positions, velocities
 
 
-def _write_dump(path, step, L, positions, velocities):
+def write_dump(path, step, L, positions, velocities):
+    """One LAMMPS text dump (the driver's columns) of 2D positions and velocities."""
     lines = ["ITEM: TIMESTEP", str(step), "ITEM: NUMBER OF ATOMS", str(len(positions)),
              "ITEM: BOX BOUNDS pp pp pp", f"0 {L:.17g}", f"0 {L:.17g}", "-0.5 0.5",
              "ITEM: ATOMS id type x y z vx vy vz"]
@@ -89,7 +111,7 @@ def write_synthetic_run(path, seed=7) -> SyntheticRun:
         t_k = np.expm1(g * tau_k) / (g * w0)
         step_k = int(np.rint(t_k / dt))
         name = f"tau_{tau_k:08.2f}.dump"
-        _write_dump(path / "dumps" / name, step_k, run.L, positions, velocities)
+        write_dump(path / "dumps" / name, step_k, run.L, positions, velocities)
         E_measured = 0.5 * np.mean(np.sum(velocities**2, axis=1))
         lam_k = np.sqrt(E0 / E_k)
         table.append(f"{name},{step_k},{tau_k:.17g},{t_k:.17g},{lam_k:.17g},{E_measured:.17g}")
@@ -150,3 +172,290 @@ def planted_clusters(N=1296, phi=0.4, cells=10, cluster_cells=FOUR_BLOCKS, per_c
     return SyntheticState(positions, velocities - velocities.mean(axis=0), L, phi,
                           planted={"cluster_fraction": per_cluster_cell * len(cluster_cells) / N,
                                    "spacing": L / 2.0, "cell_side": h})
+
+
+# ---------------------------------------------------------------- the theory's run
+@dataclass(frozen=True)
+class TheoryRunPlan:
+    """What ``write_theory_run`` plants: N = 400, φ = 0.4, α = 0.85 to τ = 600.
+
+    * timeseries.csv to τ = 600: d ln T̄/dτ switches smoothly from −2γ0 (Haff) to −2x (shear
+      state) around τ = 80, E/T̄ from 1 to the theory's dγ0/(2x), dτ/dt = ω0 (T̄/T0)^½ integrated
+      through a random collision clock (exponential waits, records at whole collisions),
+      0.3 % multiplicative noise on E;
+    * early dumps (τ = 1 … 20) with transverse modes at k0, √2 k0, 2k0 growing at the theory's
+      z⊥(k) = γ0 − D⊥k² as noise-driven modes do (coherent power ∝ (e^{2zτ} − 1)/(2z),
+      fits.growth_from_noise) over Maxwellian noise;
+    * late dumps (τ = 200, 250, … 600) in the shear state ê_x A0 v̄0 cos(k0 y + θ), with a
+      planted half-period density modulation δñ = ε cos 2(k0y + θ) and
+      δT̃ = −ratio·ε cos 2(k0y + θ).
+    """
+    N: int = 400
+    phi: float = 0.4
+    alpha: float = 0.85
+    theta: float = 0.7              # phase of the late shear
+    epsilon: float = 0.15           # the late half-period density modulation
+    # every collision: 8 blocks of 2–3 dumps
+    early_tau: tuple = tuple(float(t) for t in range(1, 21))
+    late_tau: tuple = tuple(float(t) for t in range(200, 601, 50))  # 9 dumps: 8 blocks
+    initial_mode_amplitude: float = 0.3  # ũ of each planted early mode at τ = 1 (it grows from 0)
+    planted_file: str = "planted_late_state.json"  # per late dump: the planted T̄, A/v̄0, E/T̄
+
+
+THEORY_RUN = TheoryRunPlan()
+
+
+def _smooth_step(tau, centre=80.0, width=12.0):
+    return 0.5 * (1.0 + np.tanh((tau - centre) / width))
+
+
+def _theory_history(tau_fine):
+    """ln T̄, E/T̄ and t on a fine τ grid, from the theory's rates."""
+    from analysis import theory
+
+    N, PHI, ALPHA = THEORY_RUN.N, THEORY_RUN.phi, THEORY_RUN.alpha
+    g0 = theory.gamma0(ALPHA)
+    rate_late = theory.temperature_decay_rate(N, PHI, ALPHA)
+    E_over_T_late = theory.energy_over_temperature(N, PHI, ALPHA)
+    s = _smooth_step(tau_fine)
+    dlnT = -(2 * g0 * (1 - s) + rate_late * s)
+    lnT = np.concatenate([[0.0], np.cumsum(0.5 * (dlnT[1:] + dlnT[:-1]) * np.diff(tau_fine))])
+    omega0 = theory.collision_frequency(PHI, T=1.0)
+    inv_omega = 1.0 / (omega0 * np.exp(0.5 * lnT))
+    t = np.concatenate([[0.0], np.cumsum(0.5 * (inv_omega[1:] + inv_omega[:-1])
+                                         * np.diff(tau_fine))])
+    return lnT, 1.0 + (E_over_T_late - 1.0) * s, t
+
+
+def _stratified_y(rng, L, k0, theta, epsilon, n):
+    """y from the density 1 + ε cos 2(k0y+θ), stratified so strip counts carry ~no noise."""
+    grid = np.linspace(0.0, L, 20001)
+    density = 1.0 + epsilon * np.cos(2 * (k0 * grid + theta))
+    cdf = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * np.diff(grid))])
+    cdf /= cdf[-1]
+    quantiles = (np.arange(n) + rng.uniform(size=n)) / n
+    return np.interp(quantiles, cdf, grid)
+
+
+def write_theory_run(path, seed=3):
+    """A run folder in the ARCHITECTURE.md formats that follows the theory's laws
+    (``TheoryRunPlan``); the planted late-state truth in ``path / THEORY_RUN.planted_file``."""
+    from analysis import fits, theory
+
+    plan = THEORY_RUN
+    N, PHI, ALPHA, THETA, EPSILON = plan.N, plan.phi, plan.alpha, plan.theta, plan.epsilon
+    rng = np.random.default_rng(seed)
+    path = Path(path)
+    (path / "dumps").mkdir(parents=True, exist_ok=True)
+    L = theory.box_length(N, PHI)
+    k0 = theory.k0(N, PHI)
+    settings = {"N": N, "phi": PHI, "alpha": ALPHA, "seed": seed, "L": L, "tau_end": 600.0,
+                "status": "complete"}
+
+    tau_fine = np.linspace(0.0, 600.0, 300001)
+    lnT_fine, ratio_fine, t_fine = _theory_history(tau_fine)
+    tau_rec = np.unique(np.concatenate([[0.0], np.geomspace(0.01, 5.0, 40),
+                                        np.arange(5.0, 600.0 + 1e-9, 2.0)]))
+    counts = np.unique(np.round(tau_rec * N / 2).astype(int))  # records at whole collisions
+    tau_rec = 2.0 * counts / N
+    # as the driver records it: the τ the run ended at (its last record, 599 here)
+    (path / "run.json").write_text(json.dumps({**settings, "tau_reached": float(tau_rec[-1])}))
+    lnT = np.interp(tau_rec, tau_fine, lnT_fine)
+    # the collision clock: the wait before collision c is exponential with mean 2/(N ω(τ_c)),
+    # ω = ω0 (T̄/T0)^½ (energy is lost per collision, so the rate depends on the count)
+    tau_c = 2.0 * np.arange(counts[-1]) / N
+    omega_c = theory.collision_frequency(PHI) * np.exp(0.5 * np.interp(tau_c, tau_fine, lnT_fine))
+    event_t = np.concatenate([[0.0], np.cumsum(rng.exponential(size=tau_c.size) * 2.0
+                                               / (N * omega_c))])
+    t = event_t[counts]
+    E = np.exp(lnT) * np.interp(tau_rec, tau_fine, ratio_fine)
+    E[1:] *= np.exp(rng.normal(scale=0.003, size=E.size - 1))
+    omega = np.concatenate([[theory.collision_frequency(PHI)],
+                            np.diff(tau_rec) / np.diff(t)])
+    rows = [TIMESERIES_HEADER] + [
+        f"{i},{t[i]:.17g},{t[i]:.17g},{tau_rec[i]:.17g},{omega[i]:.17g},{E[i]:.17g},1,0.01,"
+        f"{tau_rec[i] * N / 2:.17g},{1 - E[i]:.17g}" for i in range(tau_rec.size)]
+    (path / "timeseries.csv").write_text("\n".join(rows) + "\n")
+
+    table = ["file,step,tau,t,lambda,E"]
+    truth = []
+    planted = {"k": [], "z": []}
+    early_modes = [  # (mode numbers k/k0, unit flow direction ⟂ k)
+        (np.array([0.0, 1.0]), np.array([1.0, 0.0])),
+        (np.array([1.0, 1.0]), np.array([1.0, -1.0]) / np.sqrt(2)),
+        (np.array([0.0, 2.0]), np.array([1.0, 0.0])),
+    ]
+    for n_vec, _ in early_modes:
+        k = k0 * np.linalg.norm(n_vec)
+        planted["k"].append(k)
+        planted["z"].append(theory.z_perp(k, PHI, ALPHA))
+    for step, tau_k in enumerate(plan.early_tau + plan.late_tau, start=1):
+        T = float(np.exp(np.interp(tau_k, tau_fine, lnT_fine)))
+        v0 = np.sqrt(2 * T)
+        if tau_k in plan.early_tau:
+            positions = rng.uniform(0.0, L, size=(N, 2))
+            velocities = rng.normal(scale=np.sqrt(T), size=(N, 2))
+            for (n_vec, direction), z in zip(early_modes, planted["z"]):
+                a = plan.initial_mode_amplitude * np.sqrt(fits.growth_from_noise(tau_k, z))
+                velocities += np.outer(a * v0 * np.cos(k0 * positions @ n_vec), direction)
+        else:
+            positions = np.column_stack([rng.uniform(0.0, L, N),
+                                         _stratified_y(rng, L, k0, THETA, EPSILON, N)])
+            arg = 2 * (k0 * positions[:, 1] + THETA)
+            local_T = T * (1 - theory.density_temperature_ratio(PHI, ALPHA) * EPSILON
+                           * np.cos(arg))
+            velocities = rng.normal(size=(N, 2)) * np.sqrt(local_T)[:, None]
+            A = theory.shear_amplitude(N, PHI, ALPHA) * v0
+            flow = A * np.cos(k0 * positions[:, 1] + THETA)
+            velocities[:, 0] += flow
+            # planted truth of this dump: T̄ is the spatial mean of T(r), which is T (cos(arg)
+            # averages to 0 over the box; the particle mean is T(1 − 2.33 ε²/2), 2.6% lower)
+            energy = 0.5 * np.mean(flow**2) + local_T.mean()     # flow + (d/2) T per particle
+            truth.append({"tau": tau_k, "T": T, "A_over_v0": float(A / np.sqrt(2 * T)),
+                          "E_over_T": float(energy / T)})
+        velocities -= velocities.mean(axis=0)
+        name = f"tau_{tau_k:08.2f}.dump"
+        write_dump(path / "dumps" / name, step, L, positions, velocities)
+        E_k = 0.5 * np.mean(np.sum(velocities**2, axis=1))
+        t_k = float(np.interp(tau_k, tau_rec, t))
+        table.append(f"{name},{step},{tau_k:.17g},{t_k:.17g},1,{E_k:.17g}")
+    (path / "dumps" / "frames.csv").write_text("\n".join(table) + "\n")
+    (path / plan.planted_file).write_text(json.dumps(truth))
+    return path
+
+
+# ---------------------------------------------------------------- one discrete collision
+def verlet_restitution(alpha, nc, phase, contact_time=0.01):
+    """Restitution of one head-on collision integrated by velocity Verlet with nc steps per
+    contact, the onset `phase` (0-1) of a step: m_eff gap'' = F, F = k·overlap − c·u_half while
+    overlapping, k and c of the ideal spring-dashpot at α. Independent of the plugin (the
+    oracle of its discrete restitution); contact_time only scales time, not the result."""
+    log_a = math.log(alpha)
+    K = (math.pi**2 + log_a**2) / contact_time**2     # k / m_eff
+    C = -2.0 * log_a / contact_time                    # c / m_eff
+    return verlet_outcome(K, C, contact_time / nc, phase)
+
+
+def verlet_outcome(K, C, dt, phase):
+    """Outgoing normal speed of a unit incoming one: spring K and dashpot C per unit m_eff, the
+    dashpot fed the half-step velocity, contact over when the gap reopens."""
+    gap, u, a, touched = phase * dt, -1.0, 0.0, False
+    while True:
+        uh = u + 0.5 * dt * a
+        gap += dt * uh
+        a = -K * gap - C * uh if gap < 0.0 else 0.0
+        touched = touched or gap < 0.0
+        u = uh + 0.5 * dt * a
+        if touched and gap >= 0.0:
+            return u
+
+
+# ---------------------------------------------------------------- LAMMPS gases
+PROJECT_ROOT = Path(__file__).resolve().parent.parent
+PAIR_COMPARISON_INPUT = PROJECT_ROOT / "lammps_inputs" / "in.pair_comparison"
+PAIR_COMPARISON_OMEGA = 4.137  # collisions per time per particle at φ 0.4, T 1 (docs/physics.md)
+PAIR_COMPARISON_KAPPA = 0.01   # contact time over mean free time
+
+
+def pair_comparison_gas(style="ihs", alpha=0.85, nc=50, newton="on", comm=None, n=20,
+                        atomstyle="sphere", integrator="nve"):
+    """An n × n disk gas at φ 0.4 of lammps_inputs/in.pair_comparison with pair style `style`
+    (ihs: ihs/disk with ``compute cp all pair ihs/disk``; granular, granhooke: LAMMPS' own)."""
+    from driver.lammps_instance import new_lammps
+
+    lmp = new_lammps(comm=comm, plugin=style == "ihs")
+    settings = dict(pairstyle=style, n=n, phi=0.4, seed=7, alpha=alpha,
+                    tc=PAIR_COMPARISON_KAPPA / PAIR_COMPARISON_OMEGA, nc=nc, newton=newton,
+                    skin=0.3, atomstyle=atomstyle, integrator=integrator)
+    for name, value in settings.items():
+        lmp.command(f"variable {name} index {value}")
+    lmp.file(str(PAIR_COMPARISON_INPUT))
+    if style == "ihs":
+        lmp.command("compute cp all pair ihs/disk")
+    lmp.command("thermo_style custom step ke pe")
+    return lmp
+
+
+def gathered_state(lmp):
+    """(x, y) positions and velocities of every atom, gathered in id order, as (N, 2) arrays."""
+    x = lmp.gather_atoms("x", 1, 3)
+    v = lmp.gather_atoms("v", 1, 3)
+    n = lmp.get_natoms()
+    return (np.ctypeslib.as_array(x).reshape(n, 3)[:, :2].copy(),
+            np.ctypeslib.as_array(v).reshape(n, 3)[:, :2].copy())
+
+
+def lammps_gas_settings(N, phi, alpha, kappa=0.01, steps_per_contact=10):
+    """The settings analysis.viscosity.rebuild takes for an N-disk gas at φ, α, κ."""
+    from analysis import theory
+
+    L_box = float(theory.box_length(N, phi))
+    omega = float(theory.collision_frequency(phi, 1.0))
+    contact_time = kappa / omega
+    return {"N": N, "phi": phi, "alpha": alpha, "L": L_box, "contact_time": contact_time,
+            "dt": contact_time / steps_per_contact, "diameter": 1.0, "calibrate": True,
+            "skin": 0.25, "T_ref": 1.0, "omega_ref": omega}
+
+
+def lattice_gas(rng, settings, T=1.0):
+    """N disks on a jittered square lattice (no overlaps at φ = 0.4), Maxwellian velocities."""
+    N, L_box = settings["N"], settings["L"]
+    side = int(round(math.sqrt(N)))
+    a = L_box / side
+    grid = (np.stack(np.meshgrid(np.arange(side), np.arange(side)), -1).reshape(-1, 2) + 0.5) * a
+    positions = grid + rng.uniform(-0.5, 0.5, grid.shape) * (a - 1.0) * 0.9
+    velocities = rng.normal(scale=math.sqrt(T), size=(N, 2))
+    return positions, velocities - velocities.mean(0)
+
+
+def shear_wave_gas(seed, settings, amplitude=1.5):
+    """A gas with the wave A v̄0 cos(k0 y) after ~10 collisions per particle (the lattice's
+    structure relaxed), run in LAMMPS: (positions, velocities). Elastic when settings' α is 1."""
+    from analysis import viscosity
+
+    positions, velocities = lattice_gas(np.random.default_rng(seed), settings)
+    k0 = 2 * np.pi / settings["L"]
+    velocities[:, 0] += amplitude * math.sqrt(2.0) * np.cos(k0 * positions[:, 1])
+    lmp = viscosity.rebuild(positions, velocities, settings)
+    try:
+        lmp.command("run 10000")
+        return (np.mod(lmp.numpy.extract_atom("x")[:settings["N"], :2], settings["L"]),
+                lmp.numpy.extract_atom("v")[:settings["N"], :2].copy())
+    finally:
+        lmp.close()
+
+
+# ---------------------------------------------------------------- snakemake (pipeline, stiff limit)
+SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
+PIPELINE_CONFIGS = {"default": [],
+                    "test": ["--configfile", str(PROJECT_ROOT / "config" / "test.yaml")],
+                    "paper": ["--configfile", str(PROJECT_ROOT / "config" / "paper.yaml")]}
+
+
+@pytest.fixture
+def snakemake_workdir():
+    """A private temporary folder. Not pytest's tmp_path: the machine's other pytest sessions
+    prune /tmp/pytest-of-<user>, which could delete it under a minutes-long snakemake run."""
+    path = Path(tempfile.mkdtemp(prefix="ihs_snakemake_test_"))
+    yield path
+    shutil.rmtree(path, ignore_errors=True)
+
+
+def snakemake(workdir, *args, timeout=300):
+    """Run snakemake from the project root with its working directory in `workdir`."""
+    command = [SNAKEMAKE, "--snakefile", str(PROJECT_ROOT / "Snakefile"), "--directory",
+               str(workdir), *args]
+    return subprocess.run(command, cwd=PROJECT_ROOT, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def job_counts(output: str) -> dict:
+    """The 'Job stats' table of a dry run as {rule: count}."""
+    table = output.split("Job stats:", 1)[1].splitlines()
+    counts = {}
+    for line in table[3:]:  # header, rule of dashes, then rows until "total"
+        parts = line.split()
+        if len(parts) != 2 or not parts[1].isdigit():
+            break
+        counts[parts[0]] = int(parts[1])
+    return counts

@@ -1,16 +1,5 @@
-"""Tests of analysis/analyse.py on a synthetic run folder that follows the theory's laws.
-
-`write_theory_run(path)` (also used by tests/test_report.py and tests/test_run_figures.py)
-writes a run folder in the ARCHITECTURE.md formats for N = 400, φ = 0.4, α = 0.85:
-* timeseries.csv to τ = 600: d ln T̄/dτ switches smoothly from −2γ0 (Haff) to −2x (shear
-  state) around τ = 80, E/T̄ from 1 to the theory's dγ0/(2x), dτ/dt = ω0 (T̄/T0)^½ integrated
-  through a random collision clock (exponential waits, records at whole collisions),
-  0.3 % multiplicative noise on E;
-* early dumps (τ = 1 … 20) with transverse modes at k0, √2 k0, 2k0 growing at the theory's
-  z⊥(k) = γ0 − D⊥k² as noise-driven modes do (coherent power ∝ (e^{2zτ} − 1)/(2z),
-  fits.growth_from_noise) over Maxwellian noise;
-* late dumps (τ = 200, 250, … 600) in the shear state ê_x A0 v̄0 cos(k0 y + θ), with a planted
-  half-period density modulation δñ = ε cos 2(k0y + θ) and δT̃ = −ratio·ε cos 2(k0y + θ).
+"""Tests of analysis/analyse.py on a synthetic run folder that follows the theory's laws:
+conftest's ``write_theory_run`` (what it plants: conftest's ``TheoryRunPlan``).
 Every check is "within 3 standard errors of the planted (= theory) value" unless stated.
 """
 
@@ -24,132 +13,11 @@ import pytest
 from scipy import stats
 
 from analysis import analyse, fits, theory
+from conftest import THEORY_RUN, lammps_gas_settings, shear_wave_gas, write_theory_run
 
-N, PHI, ALPHA, THETA, EPSILON = 400, 0.4, 0.85, 0.7, 0.15
-EARLY_TAU = tuple(float(t) for t in range(1, 21))  # every collision: 8 blocks of 2–3 dumps
-LATE_TAU = tuple(float(t) for t in range(200, 601, 50))  # 9 dumps: 8 blocks
-INITIAL_MODE_AMPLITUDE = 0.3  # ũ of each planted early mode at τ = 1 (it grows from 0)
-HEADER = "step,t_sim,t,tau,omega,E,lambda,kappa,collisions,dissipated"
-PLANTED = "planted_late_state.json"  # per late dump: the planted T̄, A/v̄0, E/T̄ (test truth)
-
-
-def _write_dump(path, step, L, positions, velocities):
-    lines = ["ITEM: TIMESTEP", str(step), "ITEM: NUMBER OF ATOMS", str(len(positions)),
-             "ITEM: BOX BOUNDS pp pp pp", f"0 {L:.17g}", f"0 {L:.17g}", "-0.5 0.5",
-             "ITEM: ATOMS id type x y z vx vy vz"]
-    lines += [f"{i + 1} 1 {r[0]:.17g} {r[1]:.17g} 0 {v[0]:.17g} {v[1]:.17g} 0"
-              for i, (r, v) in enumerate(zip(positions, velocities))]
-    Path(path).write_text("\n".join(lines) + "\n")
-
-
-def _smooth_step(tau, centre=80.0, width=12.0):
-    return 0.5 * (1.0 + np.tanh((tau - centre) / width))
-
-
-def _history(tau_fine):
-    """ln T̄, E/T̄ and t on a fine τ grid, from the theory's rates."""
-    g0 = theory.gamma0(ALPHA)
-    rate_late = theory.temperature_decay_rate(N, PHI, ALPHA)
-    E_over_T_late = theory.energy_over_temperature(N, PHI, ALPHA)
-    s = _smooth_step(tau_fine)
-    dlnT = -(2 * g0 * (1 - s) + rate_late * s)
-    lnT = np.concatenate([[0.0], np.cumsum(0.5 * (dlnT[1:] + dlnT[:-1]) * np.diff(tau_fine))])
-    omega0 = theory.collision_frequency(PHI, T=1.0)
-    inv_omega = 1.0 / (omega0 * np.exp(0.5 * lnT))
-    t = np.concatenate([[0.0], np.cumsum(0.5 * (inv_omega[1:] + inv_omega[:-1])
-                                         * np.diff(tau_fine))])
-    return lnT, 1.0 + (E_over_T_late - 1.0) * s, t
-
-
-def _stratified_y(rng, L, k0, theta, epsilon, n):
-    """y from the density 1 + ε cos 2(k0y+θ), stratified so strip counts carry ~no noise."""
-    grid = np.linspace(0.0, L, 20001)
-    density = 1.0 + epsilon * np.cos(2 * (k0 * grid + theta))
-    cdf = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * np.diff(grid))])
-    cdf /= cdf[-1]
-    quantiles = (np.arange(n) + rng.uniform(size=n)) / n
-    return np.interp(quantiles, cdf, grid)
-
-
-def write_theory_run(path, seed=3):
-    rng = np.random.default_rng(seed)
-    path = Path(path)
-    (path / "dumps").mkdir(parents=True, exist_ok=True)
-    L = theory.box_length(N, PHI)
-    k0 = theory.k0(N, PHI)
-    settings = {"N": N, "phi": PHI, "alpha": ALPHA, "seed": seed, "L": L, "tau_end": 600.0,
-                "status": "complete"}
-
-    tau_fine = np.linspace(0.0, 600.0, 300001)
-    lnT_fine, ratio_fine, t_fine = _history(tau_fine)
-    tau_rec = np.unique(np.concatenate([[0.0], np.geomspace(0.01, 5.0, 40),
-                                        np.arange(5.0, 600.0 + 1e-9, 2.0)]))
-    counts = np.unique(np.round(tau_rec * N / 2).astype(int))  # records at whole collisions
-    tau_rec = 2.0 * counts / N
-    # as the driver records it: the τ the run ended at (its last record, 599 here)
-    (path / "run.json").write_text(json.dumps({**settings, "tau_reached": float(tau_rec[-1])}))
-    lnT = np.interp(tau_rec, tau_fine, lnT_fine)
-    # the collision clock: the wait before collision c is exponential with mean 2/(N ω(τ_c)),
-    # ω = ω0 (T̄/T0)^½ (energy is lost per collision, so the rate depends on the count)
-    tau_c = 2.0 * np.arange(counts[-1]) / N
-    omega_c = theory.collision_frequency(PHI) * np.exp(0.5 * np.interp(tau_c, tau_fine, lnT_fine))
-    event_t = np.concatenate([[0.0], np.cumsum(rng.exponential(size=tau_c.size) * 2.0
-                                               / (N * omega_c))])
-    t = event_t[counts]
-    E = np.exp(lnT) * np.interp(tau_rec, tau_fine, ratio_fine)
-    E[1:] *= np.exp(rng.normal(scale=0.003, size=E.size - 1))
-    omega = np.concatenate([[theory.collision_frequency(PHI)],
-                            np.diff(tau_rec) / np.diff(t)])
-    rows = [HEADER] + [
-        f"{i},{t[i]:.17g},{t[i]:.17g},{tau_rec[i]:.17g},{omega[i]:.17g},{E[i]:.17g},1,0.01,"
-        f"{tau_rec[i] * N / 2:.17g},{1 - E[i]:.17g}" for i in range(tau_rec.size)]
-    (path / "timeseries.csv").write_text("\n".join(rows) + "\n")
-
-    table = ["file,step,tau,t,lambda,E"]
-    truth = []
-    planted = {"k": [], "z": []}
-    early_modes = [  # (mode numbers k/k0, unit flow direction ⟂ k)
-        (np.array([0.0, 1.0]), np.array([1.0, 0.0])),
-        (np.array([1.0, 1.0]), np.array([1.0, -1.0]) / np.sqrt(2)),
-        (np.array([0.0, 2.0]), np.array([1.0, 0.0])),
-    ]
-    for n_vec, _ in early_modes:
-        k = k0 * np.linalg.norm(n_vec)
-        planted["k"].append(k)
-        planted["z"].append(theory.z_perp(k, PHI, ALPHA))
-    for step, tau_k in enumerate(EARLY_TAU + LATE_TAU, start=1):
-        T = float(np.exp(np.interp(tau_k, tau_fine, lnT_fine)))
-        v0 = np.sqrt(2 * T)
-        if tau_k in EARLY_TAU:
-            positions = rng.uniform(0.0, L, size=(N, 2))
-            velocities = rng.normal(scale=np.sqrt(T), size=(N, 2))
-            for (n_vec, direction), z in zip(early_modes, planted["z"]):
-                a = INITIAL_MODE_AMPLITUDE * np.sqrt(fits.growth_from_noise(tau_k, z))
-                velocities += np.outer(a * v0 * np.cos(k0 * positions @ n_vec), direction)
-        else:
-            positions = np.column_stack([rng.uniform(0.0, L, N),
-                                         _stratified_y(rng, L, k0, THETA, EPSILON, N)])
-            arg = 2 * (k0 * positions[:, 1] + THETA)
-            local_T = T * (1 - theory.density_temperature_ratio(PHI, ALPHA) * EPSILON
-                           * np.cos(arg))
-            velocities = rng.normal(size=(N, 2)) * np.sqrt(local_T)[:, None]
-            A = theory.shear_amplitude(N, PHI, ALPHA) * v0
-            flow = A * np.cos(k0 * positions[:, 1] + THETA)
-            velocities[:, 0] += flow
-            # planted truth of this dump: T̄ is the spatial mean of T(r), which is T (cos(arg)
-            # averages to 0 over the box; the particle mean is T(1 − 2.33 ε²/2), 2.6% lower)
-            energy = 0.5 * np.mean(flow**2) + local_T.mean()     # flow + (d/2) T per particle
-            truth.append({"tau": tau_k, "T": T, "A_over_v0": float(A / np.sqrt(2 * T)),
-                          "E_over_T": float(energy / T)})
-        velocities -= velocities.mean(axis=0)
-        name = f"tau_{tau_k:08.2f}.dump"
-        _write_dump(path / "dumps" / name, step, L, positions, velocities)
-        E_k = 0.5 * np.mean(np.sum(velocities**2, axis=1))
-        t_k = float(np.interp(tau_k, tau_rec, t))
-        table.append(f"{name},{step},{tau_k:.17g},{t_k:.17g},1,{E_k:.17g}")
-    (path / "dumps" / "frames.csv").write_text("\n".join(table) + "\n")
-    (path / PLANTED).write_text(json.dumps(truth))
-    return path
+N, PHI, ALPHA = THEORY_RUN.N, THEORY_RUN.phi, THEORY_RUN.alpha
+THETA, EPSILON, EARLY_TAU = THEORY_RUN.theta, THEORY_RUN.epsilon, THEORY_RUN.early_tau
+PLANTED = THEORY_RUN.planted_file
 
 
 @pytest.fixture(scope="module")
@@ -258,10 +126,9 @@ def test_viscosity_group_entries_from_a_lammps_gas():
     # gas: every key in the analysis.json format, the decay-rate D⊥ as its reference
     pytest.importorskip("lammps")
     from analysis.reading import Frame
-    from test_viscosity import _gas_settings, _shear_wave_gas
 
-    settings = _gas_settings(400, 0.4, 1.0)
-    frames = [Frame(*_shear_wave_gas(seed, settings), ids=np.arange(1, 401),
+    settings = lammps_gas_settings(400, 0.4, 1.0)
+    frames = [Frame(*shear_wave_gas(seed, settings), ids=np.arange(1, 401),
                     box_length=settings["L"], step=0, tau=tau, lam=1.0)
               for seed, tau in ((21, 200.0), (22, 300.0))]
     decay = {"value": 0.0170, "sem": 0.0005, "window": [200.0, 300.0]}

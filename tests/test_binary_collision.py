@@ -2,8 +2,9 @@
 
 The reference for "what the discrete collision should give" is an independent Python
 re-implementation of velocity Verlet on the normal relative coordinate (the dashpot sees the
-half-step velocity, as in LAMMPS). Head-on collisions in LAMMPS must reproduce it to round-off;
-its mean over onset phases must converge to alpha as dt -> 0 at first order.
+half-step velocity, as in LAMMPS): conftest's verlet_restitution. Head-on collisions in LAMMPS
+must reproduce it to round-off; its mean over onset phases must converge to alpha as dt -> 0 at
+first order.
 """
 
 import math
@@ -12,34 +13,13 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from conftest import verlet_restitution
 from driver.lammps_instance import new_lammps
 from pathlib import Path
 
 INPUT = Path(__file__).resolve().parent.parent / "lammps_inputs" / "in.binary_collision"
 ALPHAS = [0.1, 0.5, 0.85, 0.99, 1.0]
 TC = 0.01
-
-
-def discrete_restitution(alpha, nc, phase):
-    """Velocity Verlet of m_eff * gap'' = F, F = k*overlap - c*u_half while overlapping."""
-    log_a = math.log(alpha)
-    K = (math.pi**2 + log_a**2) / TC**2     # k / m_eff
-    C = -2.0 * log_a / TC                    # c / m_eff
-    return discrete_outcome(K, C, TC / nc, phase)
-
-
-def discrete_outcome(K, C, dt, phase):
-    """Outgoing normal speed of a unit incoming one: spring K and dashpot C per unit m_eff, the
-    dashpot fed the half-step velocity, contact over when the gap reopens."""
-    gap, u, a, touched = phase * dt, -1.0, 0.0, False
-    while True:
-        uh = u + 0.5 * dt * a
-        gap += dt * uh
-        a = -K * gap - C * uh if gap < 0.0 else 0.0
-        touched = touched or gap < 0.0
-        u = uh + 0.5 * dt * a
-        if touched and gap >= 0.0:
-            return u
 
 
 def collide(alpha, nc, phase=0.5, b=0.0, speed=1.0, mass2=1.0, newton="on", style="",
@@ -87,7 +67,7 @@ def test_head_on_matches_discrete_verlet(alpha, nc):
     for phase in (0.1, 0.5, 0.9):
         res = collide(alpha, nc, phase, style="restitution_tolerance 10")
         assert res["collisions"] == 1.0
-        assert_allclose(normal_restitution(res), discrete_restitution(alpha, nc, phase), rtol=1e-9)
+        assert_allclose(normal_restitution(res), verlet_restitution(alpha, nc, phase), rtol=1e-9)
 
 
 @pytest.mark.parametrize("alpha", ALPHAS)
@@ -146,7 +126,7 @@ def test_unequal_masses_same_restitution():
     # k and c scale with m_eff in the contact-time form, so the restitution does not depend on
     # the mass ratio: the relative motion obeys the same discrete map.
     res = collide(0.85, 50, phase=0.5, mass2=3.0)
-    assert_allclose(normal_restitution(res), discrete_restitution(0.85, 50, 0.5), rtol=1e-9)
+    assert_allclose(normal_restitution(res), verlet_restitution(0.85, 50, 0.5), rtol=1e-9)
     p0 = (res["masses"][:, None] * res["v0"]).sum(axis=0)
     p1 = (res["masses"][:, None] * res["v1"]).sum(axis=0)
     assert_allclose(p1, p0, atol=1e-14)
@@ -193,7 +173,7 @@ def test_three_dimensional_collision_same_restitution():
     lmp.close()
     n = np.ones(3) / math.sqrt(3.0)
     e = (v[1] - v[0]) @ n          # incoming relative normal speed was -1
-    assert_allclose(e, discrete_restitution(0.85, nc, phase), rtol=1e-9)
+    assert_allclose(e, verlet_restitution(0.85, nc, phase), rtol=1e-9)
 
 
 # ---------------------------------------------------------------- single(): pair/local, pair_write

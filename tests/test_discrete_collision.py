@@ -9,16 +9,15 @@ import re
 from driver.discrete_collision import (REPORTED_DIGITS, contact_constants, cooling_rate_error,
                                         discrete_collision_report, discrete_restitution)
 from driver.lammps_instance import new_lammps
-from test_binary_collision import discrete_outcome
-from test_binary_collision import discrete_restitution as oracle
+from conftest import verlet_outcome, verlet_restitution
 
 
 def test_mean_over_phases_matches_an_independent_integration():
-    # the plugin averages 64 evenly spread onset phases; the oracle (tests/test_binary_collision)
-    # integrates each phase independently: same arithmetic, so 1e-9 relative
+    # the plugin averages 64 evenly spread onset phases; the oracle (conftest's
+    # verlet_restitution) integrates each phase independently: same arithmetic, so 1e-9 relative
     mean, sd = discrete_restitution(0.85, 20, calibrate=False)
     phases = (np.arange(64) + 0.5) / 64
-    e = np.array([oracle(0.85, 20, p) for p in phases])
+    e = np.array([verlet_restitution(0.85, 20, p) for p in phases])
     assert_allclose(mean, e.mean(), rtol=1e-8)
     assert_allclose(sd, e.std(), rtol=1e-5)           # reported to 6 significant digits
 
@@ -31,7 +30,7 @@ def test_calibrated_mean_is_alpha():
 def test_cooling_rate_error_is_the_mean_energy_loss_of_the_phases():
     # independent: the oracle's per-phase restitutions, energy loss 1 - e^2 averaged directly
     phases = (np.arange(64) + 0.5) / 64
-    e = np.array([oracle(0.85, 5, p) for p in phases])
+    e = np.array([verlet_restitution(0.85, 5, p) for p in phases])
     expected = np.mean(1.0 - e * e) / (1.0 - 0.85**2) - 1.0
     assert_allclose(cooling_rate_error(0.85, 5, calibrate=False), expected, rtol=1e-4)
 
@@ -43,7 +42,7 @@ def test_calibrated_cooling_rate_error_from_the_plugins_own_dashpot():
     m_eff = 0.5
     K, C = report["stiffness"] / m_eff, report["damping"] / m_eff
     phases = (np.arange(64) + 0.5) / 64
-    e2 = np.array([discrete_outcome(K, C, 1.0 / 5, p) for p in phases]) ** 2
+    e2 = np.array([verlet_outcome(K, C, 1.0 / 5, p) for p in phases]) ** 2
     expected = np.mean(1.0 - e2) / (1.0 - 0.85**2) - 1.0
     # the damping is reported to 10 digits; the cooling error moves by ~1e-9 with that
     assert_allclose(cooling_rate_error(0.85, 5, calibrate=True), expected, rtol=0, atol=1e-6)

@@ -11,35 +11,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from driver.lammps_instance import new_lammps
+from conftest import gathered_state, pair_comparison_gas
 
 ROOT = Path(__file__).resolve().parent.parent
-INPUT = ROOT / "lammps_inputs" / "in.pair_comparison"
-OMEGA_ENSKOG = 4.137          # collisions per unit time per particle at phi 0.4, T 1 (docs/physics.md)
-KAPPA = 0.01                  # contact time over mean free time
-
-
-def gas(style="ihs", alpha=0.85, nc=50, newton="on", comm=None, n=20, atomstyle="sphere",
-        integrator="nve"):
-    lmp = new_lammps(comm=comm, plugin=style == "ihs")
-    settings = dict(pairstyle=style, n=n, phi=0.4, seed=7, alpha=alpha, tc=KAPPA / OMEGA_ENSKOG,
-                    nc=nc, newton=newton, skin=0.3, atomstyle=atomstyle, integrator=integrator)
-    for name, value in settings.items():
-        lmp.command(f"variable {name} index {value}")
-    lmp.file(str(INPUT))
-    if style == "ihs":
-        lmp.command("compute cp all pair ihs/disk")
-    lmp.command("thermo_style custom step ke pe")
-    return lmp
-
-
-def state(lmp):
-    from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR  # noqa: F401
-    x = lmp.gather_atoms("x", 1, 3)
-    v = lmp.gather_atoms("v", 1, 3)
-    n = lmp.get_natoms()
-    return (np.ctypeslib.as_array(x).reshape(n, 3)[:, :2].copy(),
-            np.ctypeslib.as_array(v).reshape(n, 3)[:, :2].copy())
 
 
 def run_states(*instances, steps=2000):
@@ -47,7 +21,7 @@ def run_states(*instances, steps=2000):
     states = []
     for lmp in instances:
         lmp.command(f"run {steps}")
-        states.append(state(lmp))
+        states.append(gathered_state(lmp))
         lmp.close()
     return states
 
@@ -58,10 +32,10 @@ def energies(lmp):
 
 
 def test_momentum_conserved_to_roundoff():
-    lmp = gas()
-    _, v0 = state(lmp)
+    lmp = pair_comparison_gas()
+    _, v0 = gathered_state(lmp)
     lmp.command("run 4000")
-    _, v1 = state(lmp)
+    _, v1 = gathered_state(lmp)
     lmp.close()
     # pairwise equal and opposite forces: only round-off, ~1e-16 per step per atom speed
     assert np.abs(v0.sum(axis=0)).max() < 1e-12
@@ -74,7 +48,7 @@ def test_energy_conserved_elastic(nc):
     # the kernel gives |e - 1| <= ~1e-3 (nc 25) per collision, energy error per collision
     # ~2 |e-1| of one pair's energy (2/N of the total); 0.4 collisions per particle means
     # ~80 collisions with random signs: bound sqrt(80) * 2 * (3/nc)^2 * 2/N, times 5 margin.
-    lmp = gas(alpha=1.0, nc=nc)
+    lmp = pair_comparison_gas(alpha=1.0, nc=nc)
     lmp.command("run 0")
     ke0, pe0 = energies(lmp)
     lmp.command(f"run {40 * nc}")
@@ -88,7 +62,7 @@ def test_energy_conserved_elastic(nc):
 def test_dissipation_tally_equals_energy_lost():
     # E_kin + E_spring + dissipated is conserved up to the O(dt) midpoint error of the tally,
     # which averages over random onset phases; 1% of the loss is a generous bound at nc = 50.
-    lmp = gas(alpha=0.85, nc=50)
+    lmp = pair_comparison_gas(alpha=0.85, nc=50)
     lmp.command("run 0")
     ke0, pe0 = energies(lmp)
     lmp.command("run 20000")
@@ -106,15 +80,15 @@ def test_same_trajectory_as_lammps_granular(style):
     # Same spring, same dashpot, same contact-end rule (overlap back to zero), same integrator:
     # only the order of floating-point operations differs, so positions agree to ~1e-13 over a
     # short run (0.4 collisions per particle, before round-off chaos grows).
-    (x1, v1), (x2, v2) = run_states(gas("ihs"), gas(style))
+    (x1, v1), (x2, v2) = run_states(pair_comparison_gas("ihs"), pair_comparison_gas(style))
     assert_allclose(x1, x2, rtol=0, atol=1e-12)
     assert_allclose(v1, v2, rtol=0, atol=1e-11)
 
 
 def test_nve_disk_same_trajectory_as_nve():
     # fix nve/disk is fix nve without z and per-atom masses: identical arithmetic in x and y
-    (x1, v1), (x2, v2) = run_states(gas(atomstyle="atomic", integrator="nve"),
-                                    gas(atomstyle="atomic", integrator="nve/disk"))
+    (x1, v1), (x2, v2) = run_states(pair_comparison_gas(atomstyle="atomic", integrator="nve"),
+                                    pair_comparison_gas(atomstyle="atomic", integrator="nve/disk"))
     assert_allclose(x2, x1, rtol=0, atol=1e-13)
     assert_allclose(v2, v1, rtol=0, atol=1e-13)
 
@@ -122,16 +96,16 @@ def test_nve_disk_same_trajectory_as_nve():
 @pytest.mark.parametrize("atomstyle, match", [("sphere", "uses per-type masses")])
 def test_nve_disk_refuses_per_atom_masses(atomstyle, match):
     with pytest.raises(Exception, match=match):
-        gas(atomstyle=atomstyle, integrator="nve/disk").command("run 1")
+        pair_comparison_gas(atomstyle=atomstyle, integrator="nve/disk").command("run 1")
 
 
 def test_newton_off_same_trajectory():
-    on = gas(newton="on")
-    off = gas(newton="off")
+    on = pair_comparison_gas(newton="on")
+    off = pair_comparison_gas(newton="off")
     for lmp in (on, off):
         lmp.command("run 2000")
-    x1, v1 = state(on)
-    x2, v2 = state(off)
+    x1, v1 = gathered_state(on)
+    x2, v2 = gathered_state(off)
     c1 = on.numpy.extract_compute("cp", 0, 1)[0]
     c2 = off.numpy.extract_compute("cp", 0, 1)[0]
     on.close()
@@ -146,10 +120,10 @@ import numpy as np
 from mpi4py import MPI
 sys.path.insert(0, {root!r})
 sys.path.insert(0, {tests!r})
-from test_pair_gas import gas, state
-lmp = gas(comm=MPI.COMM_WORLD)
+from conftest import gathered_state, pair_comparison_gas
+lmp = pair_comparison_gas(comm=MPI.COMM_WORLD)
 lmp.command("run 2000")
-x, v = state(lmp)
+x, v = gathered_state(lmp)
 c = lmp.numpy.extract_compute("cp", 0, 1)[0]
 if MPI.COMM_WORLD.rank == 0:
     json.dump(dict(x=x.tolist(), v=v.tolist(), collisions=float(c)), open({out!r}, "w"))

@@ -9,47 +9,22 @@ import json
 import re
 import shutil
 import subprocess
-import sys
-import tempfile
 from pathlib import Path
 
 import pytest
 
+from conftest import PIPELINE_CONFIGS, job_counts, snakemake
+
 ROOT = Path(__file__).resolve().parents[1]
-SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
-CONFIGS = {"default": [], "test": ["--configfile", str(ROOT / "config" / "test.yaml")],
-           "paper": ["--configfile", str(ROOT / "config" / "paper.yaml")]}
 # The only lint left: no conda env/container per rule. Justified: the project venv (pinned in
 # requirements.lock, built by scripts/bootstrap.sh) is the one environment of every rule.
 ACCEPTED_LINTS = {"Specify a conda environment or container for each rule."}
 
 
 @pytest.fixture
-def tmp_path():
-    """A private temporary folder. Not pytest's tmp_path: the machine's other pytest sessions
-    prune /tmp/pytest-of-<user>, which could delete it under a minutes-long snakemake run."""
-    path = Path(tempfile.mkdtemp(prefix="ihs_pipeline_test_"))
-    yield path
-    shutil.rmtree(path, ignore_errors=True)
-
-
-def snakemake(workdir, *args, timeout=300):
-    """Run snakemake from the project root with its working directory in `workdir`."""
-    command = [SNAKEMAKE, "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir),
-               *args]
-    return subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
-
-
-def job_counts(output: str) -> dict:
-    """The 'Job stats' table of a dry run as {rule: count}."""
-    table = output.split("Job stats:", 1)[1].splitlines()
-    counts = {}
-    for line in table[3:]:  # header, rule of dashes, then rows until "total"
-        parts = line.split()
-        if len(parts) != 2 or not parts[1].isdigit():
-            break
-        counts[parts[0]] = int(parts[1])
-    return counts
+def tmp_path(snakemake_workdir):
+    """Every test here runs snakemake: conftest's private folder, not pytest's tmp_path."""
+    return snakemake_workdir
 
 
 def first_job_block(output: str, rule: str) -> str:
@@ -89,7 +64,7 @@ def test_test_config_dry_run_with_slurm_profile_renders_a_one_task_job(tmp_path)
     from snakemake_executor_plugin_slurm.submit_string import get_submit_command
 
     result = snakemake(tmp_path, "-n", "-p", "--profile", str(ROOT / "profiles" / "slurm"),
-                       *CONFIGS["test"])
+                       *PIPELINE_CONFIGS["test"])
     assert result.returncode == 0, result.stderr[-3000:]
     out = result.stdout + result.stderr
     assert job_counts(out)["simulate"] == 4
@@ -113,7 +88,7 @@ def test_paper_config_with_mpi_renders_srun_and_ntasks(tmp_path):
     from snakemake_executor_plugin_slurm.submit_string import get_submit_command
 
     result = snakemake(tmp_path, "-n", "-p", "--profile", str(ROOT / "profiles" / "slurm"),
-                       *CONFIGS["paper"], "--config", "ranks=2", "launcher=srun")
+                       *PIPELINE_CONFIGS["paper"], "--config", "ranks=2", "launcher=srun")
     assert result.returncode == 0, result.stderr[-3000:]
     out = result.stdout + result.stderr
     counts = job_counts(out)
@@ -278,7 +253,7 @@ def test_test_config_end_to_end_then_nothing_to_do_and_resume(tmp_path):
     # A run killed part-way: start N = 30, seed 1 with the exact command the pipeline will use
     # (from the dry run) and stop it after 2 chunks, leaving a checkpoint and no marker.
     # (no profile: the local one is quiet about rules, the command is the same)
-    plan = snakemake(tmp_path, "-n", "-p", *CONFIGS["test"])
+    plan = snakemake(tmp_path, "-n", "-p", *PIPELINE_CONFIGS["test"])
     assert plan.returncode == 0, plan.stderr[-3000:]
     command = re.search(r"(env PYTHONPATH=\S+ \S+ -m driver run .*?--out results/test/runs/N30/"
                         r"seed1 .*?) >", plan.stdout + plan.stderr).group(1)
@@ -288,7 +263,7 @@ def test_test_config_end_to_end_then_nothing_to_do_and_resume(tmp_path):
     run_folder = tmp_path / "results" / "test" / "runs" / "N30" / "seed1"
     assert json.loads((run_folder / "run.json").read_text())["status"] != "complete"
 
-    result = snakemake(tmp_path, *profile, *CONFIGS["test"], timeout=900)
+    result = snakemake(tmp_path, *profile, *PIPELINE_CONFIGS["test"], timeout=900)
     assert result.returncode == 0, result.stderr[-5000:]
     results = tmp_path / "results" / "test"
 
@@ -315,7 +290,7 @@ def test_test_config_end_to_end_then_nothing_to_do_and_resume(tmp_path):
     assert run_json["seed"] == 1 and run_json["status"] == "complete"
 
     # reproducibility: the same config again has nothing to do
-    again = snakemake(tmp_path, "-n", *profile, *CONFIGS["test"])
+    again = snakemake(tmp_path, "-n", *profile, *PIPELINE_CONFIGS["test"])
     assert again.returncode == 0
     assert "Nothing to be done" in again.stdout + again.stderr
 
@@ -328,34 +303,34 @@ def test_test_config_end_to_end_then_nothing_to_do_and_resume(tmp_path):
     copy = tmp_path / "copy"
     copy.mkdir()
     shutil.copytree(tmp_path / "results", copy / "results")
-    copied = snakemake(copy, "-n", *CONFIGS["test"])
+    copied = snakemake(copy, "-n", *PIPELINE_CONFIGS["test"])
     assert copied.returncode == 0, copied.stderr[-3000:]
     assert "Nothing to be done" in copied.stdout + copied.stderr, copied.stdout[-3000:]
     # ... a run setting changed over it is refused, and nothing in it is rewritten ...
     before = folder_state(copy / "results")
     alpha = copy / "alpha.yaml"
     alpha.write_text("alpha: 0.9\n")
-    refused = snakemake(copy, "-c1", *CONFIGS["test"], str(alpha))
+    refused = snakemake(copy, "-c1", *PIPELINE_CONFIGS["test"], str(alpha))
     assert refused.returncode != 0
     assert "alpha = 0.85 in run.json, 0.9 in the config" in refused.stdout + refused.stderr
     assert folder_state(copy / "results") == before
     # ... an analysis setting changed redoes the analyses and what reads them, no simulation
     fit = copy / "fit.yaml"
     fit.write_text("tau_fit_min: 4\n")
-    refit = snakemake(copy, "-n", *CONFIGS["test"], str(fit))
+    refit = snakemake(copy, "-n", *PIPELINE_CONFIGS["test"], str(fit))
     assert refit.returncode == 0, refit.stderr[-3000:]
     counts = job_counts(refit.stdout + refit.stderr)
     assert counts.get("analyse") == 4 and counts.get("sweep") == 1 and "simulate" not in counts
     # and a deleted metadata folder changes nothing
     shutil.rmtree(tmp_path / ".snakemake")
-    again = snakemake(tmp_path, "-n", *CONFIGS["test"])
+    again = snakemake(tmp_path, "-n", *PIPELINE_CONFIGS["test"])
     assert "Nothing to be done" in again.stdout + again.stderr, again.stdout[-3000:]
 
 
 def test_the_retired_convergence_rule_is_refused_naming_the_stiff_limit_stage(tmp_path):
     enable = tmp_path / "conv.yaml"
     enable.write_text("convergence:\n  enabled: true\n")
-    result = snakemake(tmp_path, "-n", *CONFIGS["test"], str(enable))
+    result = snakemake(tmp_path, "-n", *PIPELINE_CONFIGS["test"], str(enable))
     assert result.returncode != 0
     assert "config 'convergence': the pipeline's convergence rule is retired" in (
         result.stdout + result.stderr)
@@ -367,16 +342,16 @@ def test_config_snapshot_of_a_copied_folder_follows_the_config(tmp_path):
     """results/<name>/config.yaml is the config as used, also in a copied results folder (no
     .snakemake/metadata, where snakemake's own params trigger lives)."""
     target = "results/test/config.yaml"
-    made = snakemake(tmp_path, "-c1", target, *CONFIGS["test"])
+    made = snakemake(tmp_path, "-c1", target, *PIPELINE_CONFIGS["test"])
     assert made.returncode == 0, made.stderr[-3000:]
     copy = tmp_path / "copy"
     copy.mkdir()
     shutil.copytree(tmp_path / "results", copy / "results")     # mtimes kept
-    same = snakemake(copy, "-n", target, *CONFIGS["test"])
+    same = snakemake(copy, "-n", target, *PIPELINE_CONFIGS["test"])
     assert "Nothing to be done" in same.stdout + same.stderr, same.stdout[-3000:]
     fit = copy / "fit.yaml"
     fit.write_text("tau_fit_min: 4\n")
-    changed = snakemake(copy, "-n", target, *CONFIGS["test"], str(fit))
+    changed = snakemake(copy, "-n", target, *PIPELINE_CONFIGS["test"], str(fit))
     assert changed.returncode == 0, changed.stderr[-3000:]
     out = changed.stdout + changed.stderr
     assert "Job stats:" in out and job_counts(out).get("config_snapshot") == 1, out[-3000:]
@@ -483,7 +458,7 @@ def test_two_scenes_end_to_end(tmp_path):
 def test_one_scene_summary_has_the_scenes_contract(tmp_path):
     """config/test.yaml (the scalar form): summary.json's scenes and regime_agreement, one entry
     per N, beside the per-N runs of the one sweep."""
-    result = snakemake(tmp_path, "-c2", "results/test/summary.json", *CONFIGS["test"],
+    result = snakemake(tmp_path, "-c2", "results/test/summary.json", *PIPELINE_CONFIGS["test"],
                        timeout=900)
     assert result.returncode == 0, result.stderr[-5000:]
     summary = json.loads((tmp_path / "results" / "test" / "summary.json").read_text())

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from analysis import analyse, report
-from test_analyse import write_theory_run
+from conftest import write_theory_run
 
 
 @pytest.fixture(scope="module")

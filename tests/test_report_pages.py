@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from analysis import report_pages
-from test_analyse import write_theory_run
+from conftest import write_theory_run
 
 
 @pytest.fixture(scope="module")

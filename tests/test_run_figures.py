@@ -1,7 +1,7 @@
 """Tests of analysis/figures/run_figures.py: every per-run figure is written (PNG + PDF).
 
-The figures' content was checked by eye on the synthetic run of tests/test_analyse.py; here we
-check the files, their labelled axes, and the graceful skip of the growth-rate figure.
+The figures' content was checked by eye on the synthetic run of conftest's write_theory_run;
+here we check the files, their labelled axes, and the graceful skip of the growth-rate figure.
 """
 
 import pytest
@@ -9,7 +9,7 @@ import pytest
 from analysis import reading
 from analysis.figures import run_figures
 from analysis.figures.style import plt
-from test_analyse import write_theory_run
+from conftest import write_theory_run
 
 EXPECTED = ("fig3_snapshot", "fig4_shear_profile", "fig5_energy_temperature",
             "fig7_density_temperature", "haff", "shear_growth")

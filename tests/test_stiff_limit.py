@@ -4,9 +4,6 @@ pipeline (dry runs: the grid, the reuse of the sweep's runs, plan-time refusals;
 end to end, slow)."""
 import json
 import math
-import shutil
-import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +11,7 @@ import pytest
 
 from analysis import stiff_limit as sl
 from analysis import sweep as sw
+from conftest import PIPELINE_CONFIGS, job_counts, snakemake
 
 ROOT = Path(__file__).resolve().parents[1]
 KAPPAS = (0.04, 0.02, 0.01, 0.005)
@@ -186,19 +184,9 @@ def test_plan_costs_and_errors():
 
 # ---------------------------------------------------------------- the stage in the pipeline
 
-sys.path.insert(0, str(ROOT / "tests"))
-from test_pipeline import CONFIGS, job_counts, snakemake  # noqa: E402
 
-
-@pytest.fixture
-def workdir():
-    path = Path(tempfile.mkdtemp(prefix="ihs_stiff_limit_test_"))
-    yield path
-    shutil.rmtree(path, ignore_errors=True)
-
-
-def test_default_job_plans_the_grid_and_reuses_the_sweeps_runs(workdir):
-    result = snakemake(workdir, "-n", "-p")
+def test_default_job_plans_the_grid_and_reuses_the_sweeps_runs(snakemake_workdir):
+    result = snakemake(snakemake_workdir, "-n", "-p")
     assert result.returncode == 0, result.stderr[-3000:]
     out = result.stdout + result.stderr
     counts = job_counts(out)
@@ -216,16 +204,16 @@ def test_default_job_plans_the_grid_and_reuses_the_sweeps_runs(workdir):
     assert f"--stiff-limit-runs results/default/runs/N{stiff['N']}/seed1 " in out
 
 
-def test_a_grid_kappa_the_driver_refuses_is_refused_at_plan_time(workdir):
+def test_a_grid_kappa_the_driver_refuses_is_refused_at_plan_time(snakemake_workdir):
     # at phi = 0.1 the sweep's kappa = 0.05 passes the driver's overlap rule, 0.1 does not
-    bad = workdir / "bad.yaml"
+    bad = snakemake_workdir / "bad.yaml"
     bad.write_text("phi: 0.1\nstiff_limit:\n  enabled: true\n  N: 30\n  kappas: [0.1]\n")
-    result = snakemake(workdir, "-n", *CONFIGS["test"], str(bad))
+    result = snakemake(snakemake_workdir, "-n", *PIPELINE_CONFIGS["test"], str(bad))
     out = result.stdout + result.stderr
     assert result.returncode != 0
     assert "config 'stiff_limit', the run with N = 30, kappa = 0.1" in out, out[-2000:]
     assert "would overlap" in out
-    assert not (workdir / "results").exists()     # refused before anything is written
+    assert not (snakemake_workdir / "results").exists()     # refused before anything is written
 
 
 TINY = ("stiff_limit:\n  enabled: true\n  N: 30\n  kappas: [0.1]\n  seeds: [1, 2, 3]\n"
@@ -233,13 +221,13 @@ TINY = ("stiff_limit:\n  enabled: true\n  N: 30\n  kappas: [0.1]\n  seeds: [1, 2
 
 
 @pytest.mark.slow
-def test_tiny_stage_end_to_end(workdir):
-    overlay = workdir / "tiny.yaml"
+def test_tiny_stage_end_to_end(snakemake_workdir):
+    overlay = snakemake_workdir / "tiny.yaml"
     overlay.write_text(TINY)
-    result = snakemake(workdir, "--profile", str(ROOT / "profiles" / "local"),
-                       *CONFIGS["test"], str(overlay), timeout=900)
+    result = snakemake(snakemake_workdir, "--profile", str(ROOT / "profiles" / "local"),
+                       *PIPELINE_CONFIGS["test"], str(overlay), timeout=900)
     assert result.returncode == 0, result.stderr[-5000:]
-    results = workdir / "results" / "test"
+    results = snakemake_workdir / "results" / "test"
     stiff = json.loads((results / "summary.json").read_text())["stiff_limit"]
     assert stiff["N"] == 30 and stiff["seeds"] == [1, 2, 3]
     assert sorted(zip(stiff["kappas"], stiff["steps_per_contact"])) == [(0.05, 10), (0.1, 10)]
@@ -286,11 +274,11 @@ def test_a_run_too_short_for_the_early_window_skips_the_rates(synthetic_run):
                             window=(3.0, 6.0))
 
 
-def test_an_nc_ladder_adds_its_points_at_nc_kappa(workdir):
-    overlay = workdir / "nc.yaml"
+def test_an_nc_ladder_adds_its_points_at_nc_kappa(snakemake_workdir):
+    overlay = snakemake_workdir / "nc.yaml"
     overlay.write_text("stiff_limit:\n  enabled: true\n  N: 30\n  kappas: [0.1]\n"
                        "  steps_per_contact: [20]\n  nc_kappa: 0.1\n  seeds: [1, 2]\n")
-    result = snakemake(workdir, "-n", "-p", *CONFIGS["test"], str(overlay))
+    result = snakemake(snakemake_workdir, "-n", "-p", *PIPELINE_CONFIGS["test"], str(overlay))
     assert result.returncode == 0, result.stderr[-3000:]
     out = result.stdout + result.stderr
     # grid: production (0.05, 10) = the sweep's runs, (0.1, 10), (0.1, 20): 2 seeds each new

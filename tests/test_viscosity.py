@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from analysis import theory, viscosity
+from analysis import viscosity
+from conftest import lammps_gas_settings, lattice_gas, shear_wave_gas, write_dump
 
 L, N_STRIPS = 28.0, 8
 
@@ -81,33 +82,13 @@ def test_strip_sample_refuses_bad_parameters():
             viscosity.ShearViscosity(**kwargs)
 
 
-def _gas_settings(N, phi, alpha, kappa=0.01, steps_per_contact=10):
-    L_box = float(theory.box_length(N, phi))
-    omega = float(theory.collision_frequency(phi, 1.0))
-    contact_time = kappa / omega
-    return {"N": N, "phi": phi, "alpha": alpha, "L": L_box, "contact_time": contact_time,
-            "dt": contact_time / steps_per_contact, "diameter": 1.0, "calibrate": True,
-            "skin": 0.25, "T_ref": 1.0, "omega_ref": omega}
-
-
-def _lattice_gas(rng, settings, T=1.0):
-    """N disks on a jittered square lattice (no overlaps at φ = 0.4), Maxwellian velocities."""
-    N, L_box = settings["N"], settings["L"]
-    side = int(round(math.sqrt(N)))
-    a = L_box / side
-    grid = (np.stack(np.meshgrid(np.arange(side), np.arange(side)), -1).reshape(-1, 2) + 0.5) * a
-    positions = grid + rng.uniform(-0.5, 0.5, grid.shape) * (a - 1.0) * 0.9
-    velocities = rng.normal(scale=math.sqrt(T), size=(N, 2))
-    return positions, velocities - velocities.mean(0)
-
-
 def test_per_atom_virial_summed_per_strip_is_the_global_virial():
     # pair ihs/disk tallies with ev_tally (a central force): the per-atom virial of compute
     # stress/atom, binned per strip every step by fix ave/chunk, must add up to the pressure
     # compute's virial averaged over the same steps, to round-off
     pytest.importorskip("lammps")
-    settings = _gas_settings(100, 0.4, 0.85)
-    positions, velocities = _lattice_gas(np.random.default_rng(2), settings)
+    settings = lammps_gas_settings(100, 0.4, 0.85)
+    positions, velocities = lattice_gas(np.random.default_rng(2), settings)
     lmp = viscosity.rebuild(positions, velocities, settings)
     try:
         every = 2000         # ~2 collisions per particle: ~100 collisions
@@ -129,21 +110,6 @@ def test_per_atom_virial_summed_per_strip_is_the_global_virial():
     assert abs(global_xx) > 0 and abs(strips.sum()) > 0
     assert strips.sum() == pytest.approx(global_xy, rel=1e-10, abs=1e-12 * abs(global_xx))
     assert atom_xx == pytest.approx(global_xx, rel=1e-10)
-
-
-def _shear_wave_gas(seed, settings, amplitude=1.5):
-    """An elastic gas with the wave A v̄0 cos(k0 y) after ~10 collisions per particle (the
-    lattice's structure relaxed): (positions, velocities)."""
-    positions, velocities = _lattice_gas(np.random.default_rng(seed), settings)
-    k0 = 2 * np.pi / settings["L"]
-    velocities[:, 0] += amplitude * math.sqrt(2.0) * np.cos(k0 * positions[:, 1])
-    lmp = viscosity.rebuild(positions, velocities, settings)
-    try:
-        lmp.command("run 10000")
-        return (np.mod(lmp.numpy.extract_atom("x")[:settings["N"], :2], settings["L"]),
-                lmp.numpy.extract_atom("v")[:settings["N"], :2].copy())
-    finally:
-        lmp.close()
 
 
 def _decay_D(positions, velocities, settings, tau=40):
@@ -177,12 +143,12 @@ def test_stress_viscosity_reproduces_the_decay_of_an_elastic_shear_wave():
     pytest.importorskip("lammps")
     from analysis.reading import Frame
 
-    settings = _gas_settings(400, 0.4, 1.0)
+    settings = lammps_gas_settings(400, 0.4, 1.0)
     L_box, n_bar = settings["L"], 400 / settings["L"] ** 2
     stress, decay = [], []
     seeds = range(21, 31)          # independent gases: the scatter between them is the error
     for seed in seeds:
-        x, v = _shear_wave_gas(seed, settings)
+        x, v = shear_wave_gas(seed, settings)
         frame = Frame(positions=x, velocities=v, ids=np.arange(1, 401), box_length=L_box,
                       step=0, tau=200.0, lam=1.0)
         window = viscosity.run_window(frame, settings, window_tau=40.0)
@@ -202,8 +168,8 @@ def test_a_strip_without_disks_is_left_out_of_the_window():
     pytest.importorskip("lammps")
     from analysis.reading import Frame
 
-    settings = _gas_settings(100, 0.4, 0.85)
-    positions, velocities = _lattice_gas(np.random.default_rng(4), settings)
+    settings = lammps_gas_settings(100, 0.4, 0.85)
+    positions, velocities = lattice_gas(np.random.default_rng(4), settings)
     L_box = settings["L"]
     frame = Frame(positions=positions, velocities=velocities, ids=np.arange(1, 101),
                   box_length=L_box, step=0, tau=200.0, lam=1.0)
@@ -217,15 +183,13 @@ def _write_gas_run(path, settings, seeds=(21, 22), taus=(200.0, 300.0)):
     """A run folder (run.json, dumps/) holding elastic shear-wave gases as its 'late dumps'."""
     import json
 
-    from test_analyse import _write_dump
-
     (path / "dumps").mkdir(parents=True)
     (path / "run.json").write_text(json.dumps(settings))
     table = ["file,step,tau,t,lambda,E"]
     for step, (seed, tau) in enumerate(zip(seeds, taus), start=1):
-        x, v = _shear_wave_gas(seed, settings)
+        x, v = shear_wave_gas(seed, settings)
         name = f"tau_{tau:08.2f}.dump"
-        _write_dump(path / "dumps" / name, step, settings["L"], x, v)
+        write_dump(path / "dumps" / name, step, settings["L"], x, v)
         table.append(f"{name},{step},{tau},{tau},1,{0.5 * np.mean(np.sum(v ** 2, 1))}")
     (path / "dumps" / "frames.csv").write_text("\n".join(table) + "\n")
     return path
@@ -233,7 +197,7 @@ def _write_gas_run(path, settings, seeds=(21, 22), taus=(200.0, 300.0)):
 
 def test_cli_measures_a_run_folder_and_summarises_over_runs(tmp_path, capsys):
     pytest.importorskip("lammps")
-    settings = _gas_settings(400, 0.4, 1.0)
+    settings = lammps_gas_settings(400, 0.4, 1.0)
     runs = [_write_gas_run(tmp_path / f"run{i}", settings, seeds=(21 + 2 * i, 22 + 2 * i))
             for i in range(2)]
     viscosity.main([str(r) for r in runs] + ["--window-tau", "1", "--phase-table"])
