@@ -3,9 +3,10 @@
 For each setting (contact fraction kappa, steps per contact n_c, calibrated dashpot or not) it
 measures, in one run on one machine:
 - cost: wall seconds of the runs and microseconds per particle-collision;
-- error against the kappa -> 0, n_c -> inf limit (analysis.convergence: X0 + a kappa + b/n_c fitted on
-  the uncalibrated grid) of the restitution, the collision rate and the cooling rate per
-  collision (short runs to tau_short, several seeds);
+- error against the kappa -> 0, n_c -> inf limit of the collision rate and the cooling rate per
+  collision (short runs to tau_short, several seeds; the restitution's error is exact), from one
+  fit over both grids (joint_fit below): X = X0 + a kappa + b D, D the discrete collision's
+  known cooling-rate error at (alpha, n_c, calibrate), fitted seed by seed;
 - for the settings in --long, the late-time E/T̄ and A/v̄0 at tau_long (analysis.analyse) over
   seeds, against the stiffest long setting.
 Prints a Markdown table, writes trade.json and the plot error-vs-cost with its Pareto front.
@@ -31,14 +32,76 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from analysis.analyse import collision_rate, cooling_rate  # noqa: E402
 from analysis.convergence import OBSERVABLES, ConvergenceCheck  # noqa: E402
+from analysis.reading import read_timeseries  # noqa: E402
 from driver.settings import RunSettings  # noqa: E402
+
+GAS_OBSERVABLES = ("collision_rate", "cooling_rate")
 
 
 def short_grid(base, kappas, steps, seeds, calibrate, out, window):
     check = ConvergenceCheck(replace(base, calibrate=calibrate), kappas, steps, seeds, window,
                              out=out / ("calibrated" if calibrate else "plain"))
     return check.compute(progress=sys.stderr)
+
+
+def seed_values(check, calibrate, seeds, phi, alpha, window):
+    """{(kappa, n_c, calibrate): {observable: per-seed values}} read back from a grid's runs (the
+    check keeps only seed means; the joint fit needs the seeds, which both grids share)."""
+    out = {}
+    for kappa in check.kappas:
+        for nc in check.steps_per_contact:
+            series = [read_timeseries(check.run_folder(kappa, nc, seed)) for seed in seeds]
+            out[(kappa, nc, calibrate)] = {
+                "collision_rate": np.array([collision_rate(ts, phi, window) for ts in series]),
+                "cooling_rate": np.array([cooling_rate(ts, alpha, window) for ts in series])}
+    return out
+
+
+def joint_fit(values, alpha):
+    """The kappa -> 0, n_c -> inf limit of each gas observable from both grids at once, and each
+    setting's distance from it.
+
+    Model: X = X0 + a kappa + b D, D = driver.discrete_collision.cooling_rate_error(alpha, n_c,
+    calibrate), the relative cooling-rate error of the discrete collision (its mean restitution
+    and its scatter over onset phases), known exactly per setting. Why not a b/n_c term per grid
+    (analysis.convergence): the calibrated dashpot's error goes as 1/n_c^2 (exact mean, phase
+    scatter^2; -0.87/-0.18/-0.04 % at n_c 5/10/20, alpha 0.5), so b/n_c fitted on its n_c = 5, 10
+    moves its limit by ~+0.5 %; the plain one's is not 1/n_c below n_c ~ 50 at alpha <= 0.7. D has
+    the right shape for both, and the limit and the kappa slope are the same physics for both.
+    Fitted seed by seed (every setting runs the same initial states, whose values are 0.5-0.9
+    correlated across settings): means and standard errors over seeds, so the correlation is in
+    the errors. chi2 of the seed-mean residuals checks the model; above 1 it widens the errors of
+    the distances and slopes by sqrt(chi2/dof)."""
+    from driver.discrete_collision import cooling_rate_error
+    settings = list(values)
+    D = np.array([cooling_rate_error(alpha, nc, cal) for _, nc, cal in settings])
+    A = np.stack([np.ones(len(settings)), np.array([k for k, _, _ in settings]), D], axis=1)
+    fits, distances = {}, {}
+    for name in GAS_OBSERVABLES:
+        Y = np.stack([values[s][name] for s in settings])          # settings x seeds
+        n_seeds = Y.shape[1]
+        coef, *_ = np.linalg.lstsq(A, Y, rcond=None)                # 3 x seeds
+        dist = A[:, 1:] @ coef[1:]                                  # settings x seeds
+        resid = Y - A @ coef
+        sem = lambda x: x.std(axis=-1, ddof=1) / math.sqrt(n_seeds)  # noqa: E731
+        x0 = float(coef[0].mean())
+        r_mean, r_sem = resid.mean(axis=1), sem(resid)
+        chi2 = float(np.sum((r_mean / r_sem) ** 2) / (len(settings) - 3))
+        # a model that misses the data by more than the seed scatter widens its errors (as
+        # analysis.convergence.extrapolate does)
+        widen = math.sqrt(max(chi2, 1.0))
+        fits[name] = dict(value=x0, sem=float(sem(coef[0])), slope_kappa=float(coef[1].mean()),
+                          slope_kappa_sem=float(sem(coef[1]) * widen), slope_D=float(coef[2].mean()),
+                          slope_D_sem=float(sem(coef[2]) * widen), chi2_per_dof=chi2)
+        for i, s in enumerate(settings):
+            raw = Y[i] - coef[0]                                    # the setting's own value - X0
+            distances[(s, name)] = dict(error=float(dist[i].mean() / x0),
+                                        error_sem=float(sem(dist[i]) * widen / abs(x0)),
+                                        raw_error=float(raw.mean() / x0),
+                                        raw_error_sem=float(sem(raw) / abs(x0)), D=float(D[i]))
+    return fits, distances
 
 
 def long_runs(base, settings, seeds, tau_long, out):
@@ -110,7 +173,10 @@ def main() -> int:
     started = time.perf_counter()
     plain = short_grid(base, tuple(args.kappas), tuple(args.steps_per_contact), tuple(args.seeds), False, out, window)
     calibrated = short_grid(base, tuple(args.kappas), tuple(args.calibrated_steps), tuple(args.seeds), True, out, window)
-    limits = plain.limits
+    values = seed_values(plain, False, args.seeds, base.phi, args.alpha, window)
+    values.update(seed_values(calibrated, True, args.seeds, base.phi, args.alpha, window))
+    joint, distances = joint_fit(values, args.alpha)
+    limits = dict(joint, restitution=plain.limits["restitution"])
     long_settings = [(float(k), int(n), bool(int(c))) for k, n, c in (s.split(":") for s in args.long)]
     long_rows = long_runs(replace(base, dump_tau=()), long_settings, tuple(args.long_seeds), args.tau_long, out)
     # Cost: the short runs are dominated by start-up, so a setting's cost is its exact step count
@@ -129,10 +195,16 @@ def main() -> int:
             row["steps_per_tau"] = float(np.mean(steps_per_tau))
             row["us_per_particle_collision"] = row["steps_per_tau"] * seconds_per_step / (args.N / 2) * 1e6
             row["seconds_to_tau_long"] = row["steps_per_tau"] * seconds_per_step * args.tau_long
-            for name in OBSERVABLES:
+            row["restitution_error"] = r["restitution_distance"]     # exact: the discrete collision
+            row["restitution_error_sem"] = 0.0
+            for name in GAS_OBSERVABLES:
+                d = distances[((r["kappa"], r["steps_per_contact"], calibrate), name)]
+                row[name + "_error"], row[name + "_error_sem"] = d["error"], d["error_sem"]
+                row[name + "_raw_error"], row[name + "_raw_error_sem"] = d["raw_error"], d["raw_error_sem"]
+                row["discrete_cooling_error"] = d["D"]
+                # the per-grid b/n_c fit of analysis.convergence, kept for comparison
                 lim = check.limits[name]["value"]
-                row[name + "_error"] = r[name + "_distance"] / lim
-                row[name + "_error_sem"] = r[name + "_distance_sem"] / abs(lim)
+                row[name + "_grid_fit_error"] = r[name + "_distance"] / lim
             rows.append(row)
     total = time.perf_counter() - started
 
@@ -145,27 +217,36 @@ def main() -> int:
     out.mkdir(parents=True, exist_ok=True)
     print(f"seconds per step at N = {args.N}: {seconds_per_step:.3e} (long runs: "
           + ", ".join(f"{x:.3e}" for x in per_step) + ")")
-    (out / "trade.json").write_text(json.dumps(dict(limits=limits, rows=rows, long=long_rows,
+    grid_limits = dict(plain=plain.limits, calibrated=calibrated.limits)
+    (out / "trade.json").write_text(json.dumps(dict(limits=limits, grid_limits=grid_limits,
+                                                    window=list(window), rows=rows, long=long_rows,
                                                     seconds_per_step=seconds_per_step,
                                                     total_seconds=total, N=args.N, alpha=args.alpha, seeds=args.seeds,
                                                     tau_short=args.tau_short, tau_long=args.tau_long), indent=2))
-    print_table(rows, limits, long_rows)
+    print_table(rows, limits, long_rows, grid_limits, args.tau_long)
     plot(rows, out / "trade")
     print(f"\ntotal wall time {total:.0f} s", file=sys.stderr)
     return 0
 
 
-def print_table(rows, limits, long_rows):
-    print("| κ | n_c | calibrated | steps per τ | µs per collision | s to τ = 600 | restitution err | collision rate err | cooling rate err | Pareto |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+def print_table(rows, limits, long_rows, grid_limits, tau_long):
+    print(f"| κ | n_c | calibrated | steps per τ | µs per collision | s to τ = {tau_long:g} | restitution err "
+          "| D (discrete collision) | collision rate err | cooling rate err | Pareto |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in sorted(rows, key=lambda r: r["us_per_particle_collision"]):
         print(f"| {r['kappa']:g} | {r['steps_per_contact']} | {'yes' if r['calibrate'] else 'no'} | "
               f"{r['steps_per_tau']:.0f} | {r['us_per_particle_collision']:.1f} | {r['seconds_to_tau_long']:.1f} | "
-              f"{r['restitution_error']:+.4f} | "
+              f"{r['restitution_error']:+.4f} | {r['discrete_cooling_error']:+.4f} | "
               f"{r['collision_rate_error']:+.4f} ± {r['collision_rate_error_sem']:.4f} | "
               f"{r['cooling_rate_error']:+.4f} ± {r['cooling_rate_error_sem']:.4f} | {'★' if r['pareto'] else ''} |")
-    print("errors: the fitted correction a κ + b/n_c of each grid (analysis.convergence) relative to its limit, ± 1 s.e.")
-    print("\nlimits (κ → 0, n_c → ∞), plain grid: " + ", ".join(f"{n} = {limits[n]['value']:.4f} ± {limits[n]['sem']:.4f}" for n in OBSERVABLES))
+    print("errors: the fitted correction a κ + b D of the joint fit (both grids, seed by seed) relative to its limit, ± 1 s.e. over seeds")
+    print("\nlimits (κ → 0, n_c → ∞), joint fit: " + ", ".join(
+        f"{n} = {limits[n]['value']:.4f} ± {limits[n]['sem']:.4f} (a = {limits[n]['slope_kappa']:+.3f} ± "
+        f"{limits[n]['slope_kappa_sem']:.3f}, b = {limits[n]['slope_D']:+.3f} ± {limits[n]['slope_D_sem']:.3f}, "
+        f"chi2/dof = {limits[n]['chi2_per_dof']:.2f})" for n in GAS_OBSERVABLES))
+    for grid, lims in grid_limits.items():
+        print(f"for comparison, {grid} grid alone (X0 + a κ + b/n_c): " + ", ".join(
+            f"{n} = {lims[n]['value']:.4f} ± {lims[n]['sem']:.4f}" for n in GAS_OBSERVABLES))
     if long_rows:
         print("\n| κ | n_c | calibrated | s per run to τ_long | E/T̄ | A/v̄0 |")
         print("|---|---|---|---|---|---|")
