@@ -38,8 +38,8 @@ import numpy as np
 
 from analysis import fits
 # the defaults of the per-run analysis (the CLI overrides them)
-from analysis.windows import (EARLY_RATES_WINDOW, GROWTH_TAU_MAX, HAFF_TAU_MAX, PROFILE_BINS,
-                              TAU_FIT_MIN, VISCOSITY_WINDOW_TAU)
+from analysis.windows import (EARLY_RATES_WINDOW, ENERGY_DECAY_DECADES, GROWTH_TAU_MAX,
+                              HAFF_TAU_MAX, PROFILE_BINS, TAU_FIT_MIN, VISCOSITY_WINDOW_TAU)
 
 T0 = 1.0  # initial temperature (units)
 MASS = 1.0
@@ -260,6 +260,23 @@ def _tail(timeseries, N, phi, alpha, tau_fit_min):
         "t_e": entry(tail.t_e, window=tail.window, window_of="t",
                      label="t_e of E ≃ B N³/(t − t_e)² (time)"),
     }
+
+
+def _energy_decay(timeseries, decades=ENERGY_DECAY_DECADES):
+    """β of E ∝ t^−β: the slope of ln E on ln t (block means) over the run's last `decades` of
+    real time. No single theory value: 2 for Haff's law and for the shear state's tail at
+    t ≫ |t_e|, about 1 where clusters coarsen (docs/stability-diagram.md)."""
+    t, E = np.asarray(timeseries["t"], dtype=float), np.asarray(timeseries["E"], dtype=float)
+    usable = (t > 0) & (E > 0)
+    if usable.sum() < 3:
+        raise ValueError("fewer than 3 records with t > 0 and E > 0")
+    log_t, log_E = np.log(t[usable]), np.log(E[usable])
+    fit = fits.fit_line_block_means(log_t, log_E, x_min=log_t[-1] - decades * math.log(10.0))
+    return {"E_decay_exponent": entry(-fit.slope, sem=fit.slope_sem,
+                                      window=[math.exp(fit.window[0]), math.exp(fit.window[1])],
+                                      window_of="t",
+                                      label=f"β of E ∝ t^−β over the last {decades:g} decade(s) "
+                                            f"of t (2: Haff, shear tail; ~1: clusters)")}
 
 
 def _haff(timeseries, phi, alpha, haff_tau_max):
@@ -489,13 +506,14 @@ def analyse_run(run_dir, tau_fit_min=TAU_FIT_MIN, haff_tau_max=HAFF_TAU_MAX,
             timeseries, N, phi, alpha, tau_fit_min, result.get("T_e_fit")),
         "tail": lambda: _tail(timeseries, N, phi, alpha, tau_fit_min),
         "haff": lambda: _haff(timeseries, phi, alpha, haff_tau_max),
+        "energy_decay": lambda: _energy_decay(timeseries),
         "early_rates": lambda: _early_rates(timeseries, phi, alpha),
         "late_state": lambda: _late_state_averages(frames, N, phi, alpha, tau_fit_min),
         "growth": lambda: _growth(frames, phi, alpha, growth_tau_max),
         "viscosity": lambda: _viscosity(run_dir, settings, frames, N, phi, alpha, tau_fit_min,
                                         viscosity_window_tau, result.get("T_decay_rate")),
     }
-    uses_timeseries = ("temperature_from_omega", "tail", "haff", "early_rates")
+    uses_timeseries = ("temperature_from_omega", "tail", "haff", "early_rates", "energy_decay")
     for name, measure in groups.items():
         if name in uses_timeseries and timeseries["tau"].size < 2:   # partial: header only
             result["skipped"][name] = f"timeseries.csv has {timeseries['tau'].size} rows"

@@ -229,18 +229,21 @@ def classify_run(run_dir, late_from=LATE_FROM) -> RegimeMeasurement:
 def format_scenes(summary) -> str:
     """summary.json "scenes" (analysis/sweep.py) as a table, one row per (φ, α, N), and the
     agreement count; the seeds' regimes by initial (h homogeneous, s shear, c clusters, -
-    not classified)."""
+    not classified); beta_E the seed mean of E ∝ t^−β over the last decade of t."""
     lines = [f"{'phi':>4} {'alpha':>5} {'N':>5} {'k0':>6} {'k*perp':>6} {'k*H':>6} "
              f"{'theory':>11} {'measured':>11} {'seeds':>9} {'A/v0':>6} {'>A_thr':>6} "
-             f"{'f_cl':>6} {'>f_thr':>6}"]
+             f"{'f_cl':>6} {'>f_thr':>6} {'beta_E':>12}"]
     for e in summary["scenes"]:
         seeds = ",".join(r[0] if r else "-" for r in e.get("regime_seeds", []))
         numbers = " ".join(f"{e[k]:6.3f}" if e.get(k) is not None else f"{'-':>6}"
                            for k in ("shear_amplitude_over_v0", "shear_threshold",
                                      "cluster_fraction", "cluster_threshold"))
+        beta = e.get("E_decay_exponent") or {}
+        beta = (f"{beta['mean']:5.2f}±{beta['sem']:4.2f}"
+                if beta.get("mean") is not None and beta.get("sem") is not None else "-")
         lines.append(f"{e['phi']:4.2f} {e['alpha']:5.2f} {e['N']:5d} {e['k0']:6.3f} "
                      f"{e['kstar_perp']:6.3f} {e['kstar_H']:6.3f} {e['regime_theory']:>11} "
-                     f"{str(e['regime_measured']):>11} {seeds:>9} {numbers}")
+                     f"{str(e['regime_measured']):>11} {seeds:>9} {numbers} {beta:>12}")
     agreement = summary["regime_agreement"]
     lines.append(f"# agreement {agreement['agree']}/{agreement['total']}")
     return "\n".join(lines)

@@ -29,7 +29,8 @@ Regimes (analysis/regimes.py): every run is classified from its late dumps
 its seeds show ("mixed" when none has more than half of them; null when no seed could be
 classified, with the reason in "regime_note"), beside the linear theory's regime of its k0.
 "regime_agreement" counts the sizes whose measured regime is the theory's, over the sizes
-measured.
+measured. Each scenes entry also carries the seed mean of "E_decay_exponent" (β of E ∝ t^−β
+over the last decade of t, analysis.json): how E(t) decays in that regime.
 
 Hydrodynamics (analysis/hydrodynamics.py, `hydro=True`, the default of the command line): per N
 the 1D granular Navier–Stokes solution of the same (φ, α, N) to the runs' τ_end, read as the runs
@@ -86,6 +87,8 @@ QUANTITIES = ("shear_amplitude_over_v0", "E_over_T", "T_e_fit", "T_e_from_omega"
 # Of the measured viscosity (analysis.json group "viscosity"), carried when a run has them.
 VISCOSITY_QUANTITIES = ("D_perp_mode_from_stress", "D_perp_from_decay_rate",
                         "viscosity_ratio_garzo_dufty", "mode_inertia", "reduced_shear_rate")
+# Carried per N when the runs have it (an analysis.json of an older analysis has not).
+OPTIONAL_QUANTITIES = ("E_decay_exponent",)
 # Summary names that analysis.json spells otherwise (decay_rate: r of T̄ ≃ T_e e^{−rτ}, τ > 200)
 ANALYSIS_KEYS = {"decay_rate": "T_decay_rate"}
 # Settings that must agree between all runs of one sweep (phi, alpha fixed; N varies).
@@ -153,7 +156,7 @@ def load_run(run_dir) -> RunResult:
             reference = reference.get("value")
         if reference is not None and "theory_sem" not in entry:
             theory[key] = float(reference)
-    for key in VISCOSITY_QUANTITIES:     # optional: NaN where the run has no viscosity group
+    for key in VISCOSITY_QUANTITIES + OPTIONAL_QUANTITIES:   # NaN where the run has none
         entry = analysis.get(key)
         values[key] = ((_number(entry.get("value")), _number(entry.get("sem")))
                        if isinstance(entry, dict) else (float("nan"), float("nan")))
@@ -488,6 +491,11 @@ class _SceneSweep:
                 entry[key] = {"mean": mean, "sem": sem}
                 if key in group[0].theory:
                     entry[f"{key}_theory"] = group[0].theory[key]
+            for key in OPTIONAL_QUANTITIES:
+                if any(math.isfinite(r.values[key][0]) for r in group):
+                    mean, sem = seed_statistics([r.values[key][0] for r in group],
+                                                [r.values[key][1] for r in group])
+                    entry[key] = {"mean": mean, "sem": sem}
             if any(math.isfinite(r.values["D_perp_mode_from_stress"][0]) for r in group):
                 for key in VISCOSITY_QUANTITIES:
                     mean, sem = seed_statistics([r.values[key][0] for r in group],
@@ -502,6 +510,8 @@ class _SceneSweep:
                 entry.update(hydro_entry(N, entry["phi"], entry["alpha"], entry["tau_end"]))
             sizes.append(entry)
             regimes.append(regime_entry(N, self.phi, self.alpha, group, classify))
+            if "E_decay_exponent" in entry:    # how E(t) decays in that regime
+                regimes[-1]["E_decay_exponent"] = entry["E_decay_exponent"]
         self.sizes, self.regimes = sizes, regimes
         B_theory = next((s["B_theory"] for s in sizes if "B_theory" in s), None)
 

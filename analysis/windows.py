@@ -16,3 +16,6 @@ PROFILE_BINS = 16  # strips for δñ(y), δT̃(y): ~25 disks per strip at N = 40
 # late dump. 2 per dump: ~0.08 s per dump at N = 400 (the paper preset's 9 late dumps: 0.7 s a
 # run), a run's error ~5% (the scatter between dumps); 0 skips the measurement
 VISCOSITY_WINDOW_TAU = 2.0
+# E(t) ∝ t^-β over the last decades of real time: Haff's law and the shear state's tail both
+# give β → 2 once t is many cooling times; a coarsening cluster state decays slower (~1)
+ENERGY_DECAY_DECADES = 1.0

@@ -37,7 +37,8 @@ def test_every_group_measured(analysed):
     assert "run.json lacks contact_time" in result["skipped"]["viscosity"]
     for key in ("shear_amplitude_over_v0", "E_over_T", "shear_amplitude_over_v0_late",
                 "E_over_T_late", "T_e_fit", "T_e_from_omega", "t_e", "B",
-                "dT_dn_ratio", "T_bar", "E", "v0", "gamma0_haff", "omega0"):
+                "dT_dn_ratio", "T_bar", "E", "v0", "gamma0_haff", "omega0",
+                "E_decay_exponent"):
         item = result[key]
         assert analyse.is_entry(item), key
         assert set(item) >= {"value", "sem", "window", "theory"}, key
@@ -257,3 +258,25 @@ def test_help_names_the_command_as_the_readme_spells_it(capsys):
     with pytest.raises(SystemExit):
         main(["analyse", "--help"])
     assert capsys.readouterr().out.startswith("usage: python -m analysis analyse ")
+
+
+@pytest.mark.parametrize("beta", [2.0, 1.0, 2.0 / 3.0])
+def test_energy_decay_exponent_of_a_planted_power_law(beta):
+    # E = (1 + t/t0)^-beta: over the last decade of t (t >> t0) the slope of ln E on ln t is
+    # -beta up to the (t0/t) curvature, below 2e-3 relative here (t0 = 1, t from 1e4 to 1e5)
+    t = np.logspace(-2, 5, 400)
+    timeseries = {"t": t, "E": (1.0 + t) ** -beta, "tau": np.linspace(0, 100, 400)}
+    item = analyse._energy_decay(timeseries)["E_decay_exponent"]
+    assert abs(item["value"] - beta) < 2e-3 * beta
+    assert item["window"][0] == pytest.approx(t[t >= 1e4][0], rel=1e-12)
+    assert item["window"][1] == pytest.approx(1e5)
+
+
+def test_energy_decay_exponent_error_covers_the_noise():
+    # multiplicative noise of 5 % on E at each of 60 records of the last decade: the block
+    # error must be of the order of the scatter of the slope, not zero
+    rng = np.random.default_rng(3)
+    t = np.logspace(0, 5, 300)
+    E = t ** -1.0 * np.exp(0.05 * rng.standard_normal(t.size))
+    item = analyse._energy_decay({"t": t, "E": E, "tau": t})["E_decay_exponent"]
+    assert abs(item["value"] - 1.0) < 4 * item["sem"] and 0 < item["sem"] < 0.1

@@ -493,3 +493,19 @@ def test_runs_without_a_viscosity_group_carry_no_measured_viscosity(tmp_path):
     assert all("D_perp_mode_from_stress" not in s and "B_measured_viscosity" not in s
                for s in summary["runs"])
     assert "exponent_measured_viscosity" not in summary["sweep"]
+
+
+def test_energy_decay_exponent_per_N_and_in_the_scenes_contract(tmp_path):
+    folders = planted_sweep(tmp_path, Ns=(100, 200), seeds=(1, 2))
+    for folder in folders:
+        path = folder / "analysis.json"
+        analysis = json.loads(path.read_text())
+        seed = int(folder.name[4:])
+        analysis["E_decay_exponent"] = {"value": 1.9 + 0.1 * seed, "sem": 0.02,
+                                        "window": [1e3, 1e4], "theory": None}
+        path.write_text(json.dumps(analysis))
+    summary = sw.SizeSweep(classify=False).compute(folders).summary
+    for size, scene in zip(summary["runs"], summary["scenes"]):
+        assert_allclose(size["E_decay_exponent"]["mean"], 2.05, rtol=1e-12)
+        assert_allclose(size["E_decay_exponent"]["sem"], 0.05, rtol=1e-9)  # std(2.0, 2.1)/sqrt(2)
+        assert scene["E_decay_exponent"] == size["E_decay_exponent"]
