@@ -160,3 +160,14 @@ def test_the_driver_imports_nothing_from_analysis_not_even_lazily():
                  for number, line in enumerate(path.read_text().splitlines(), 1)
                  if re.match(r"\s*(from analysis\b|import analysis\b)", line)]
     assert offenders == []
+
+
+def test_no_test_module_imports_another():
+    # what tests share lives in tests/conftest.py; a test module importing another makes the
+    # second one's edits break the first's collection
+    import re
+    offenders = [f"{path.relative_to(ROOT)}:{number}"
+                 for path in sorted((ROOT / "tests").glob("*.py"))
+                 for number, line in enumerate(path.read_text().splitlines(), 1)
+                 if re.match(r"\s*(from test_\w+ import|import test_\w+)", line)]
+    assert offenders == []

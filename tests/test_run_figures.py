@@ -200,3 +200,22 @@ def test_figures_4_5_7_draw_the_hydrodynamics_as_a_third_curve(run_dir, monkeypa
     run_figures.make_run_figures(run_dir)
     assert len(solves) == 1
     plt.close("all")
+
+
+def test_fig5_draws_the_late_law_that_analysis_json_holds(run_dir):
+    # one producer: the figure reads T_decay_rate and its window from analysis.json (here a
+    # planted rate and window start, which no fit of the dumps would give)
+    import json
+    from analysis.report import load_or_analyse
+    analysis, _ = load_or_analyse(run_dir)
+    planted = json.loads(json.dumps(analysis))
+    planted["T_decay_rate"]["value"] = 0.01234
+    planted["T_decay_rate"]["window"] = [321.0, planted["T_decay_rate"]["window"][1]]
+    timeseries, frames = reading.read_timeseries(run_dir), reading.read_frames(run_dir)
+    settings = reading.read_settings(run_dir)
+    fig = run_figures.plot_energy_temperature(timeseries, frames, int(settings["N"]),
+                                              settings["phi"], settings["alpha"],
+                                              analysis=planted)
+    labels = [line.get_label() for line in fig.axes[0].lines]
+    assert any("τ ≥ 321: r = 0.0123" in label for label in labels), labels
+    plt.close(fig)
