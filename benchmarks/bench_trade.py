@@ -13,8 +13,10 @@ Prints a Markdown table, writes trade.json and the plot error-vs-cost with its P
 
     .venv/bin/python benchmarks/bench_trade.py --out results/trade            (~15 min on 2 cores)
     .venv/bin/python benchmarks/bench_trade.py --out /tmp/t --quick           (a minute: plumbing)
-    .venv/bin/python benchmarks/bench_trade.py --alpha 0.5 --out results/trade_a0.5 ...
-                                                (another restitution: the presets per alpha)
+    .venv/bin/python benchmarks/bench_trade.py --alpha 0.5 --out results/trade_a0.5 \
+        --steps-per-contact 60 100 200 ...      (another restitution: the presets per alpha,
+                                                 docs/performance.md §3b; at 0.5 the plain
+                                                 dashpot needs n_c >= 59, the pair style's guard)
 """
 
 from __future__ import annotations
