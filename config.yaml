@@ -16,11 +16,12 @@ alpha: 0.85                       # restitution coefficient
 # Accuracy: contact fraction kappa = t_c*omega, steps per contact n_c = t_c/dt, and the
 # dashpot calibrated to the time step. preset: null uses kappa/steps_per_contact/calibrate
 # below; fast|balanced|precise takes them from `presets` (the preset wins). Measured at
-# N = 400 (README, benchmarks/bench_trade.py): distance of the collision rate / cooling rate
-# per collision from the kappa -> 0 limit (+- ~1 %), and the wall time to tau = 600 on one core:
-#   fast      -1.2 % / +1.6 %    2-3 s
-#   balanced  -0.6 % / +0.8 %    4-6 s
-#   precise   -0.2 % / +0.6 %    8-9 s
+# N = 400, alpha = 0.85 (README, docs/performance.md 3b): distance of the collision rate /
+# cooling rate per collision from the hard-disk limit (+- <= 0.2 %), and CPU s to tau = 600:
+#   fast      -1.40 % / +0.18 %    1.9 s
+#   balanced  -0.66 % / +0.13 %    2.9 s
+#   precise   -0.34 % / +0.06 %    4.8 s
+# (within the same bounds at alpha = 0.5, 0.7, 0.95)
 preset: balanced
 kappa: 0.01
 steps_per_contact: 10
