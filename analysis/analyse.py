@@ -20,7 +20,7 @@ monotone: reading.partial_reasons) raises PartialRun, naming each problem. With
 allow_partial=True (CLI --allow-partial) what is readable is analysed, and meta says
 "partial": true with the reasons in "partial_reasons".
 
-Where T̄ comes from: the residual of the shear fit (fits.fit_shear_state) at each dump, i.e. the
+Where T̄ comes from: the residual of the shear fit (shear_fits.fit_shear_state) per dump, i.e. the
 thermal velocities with the fitted k0 shear mode removed. Unlike coarse-grained cells, this reads
 no shear gradient as heat (analysis/fields.py quantifies that bias); the cell value is recorded
 as "T_bar_cells" for comparison.
@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import fits
+from analysis import clock_fits, fits, growth_fits, shear_fits
 # the defaults of the per-run analysis (the CLI overrides them)
 from analysis.windows import (EARLY_RATES_WINDOW, ENERGY_DECAY_DECADES, GROWTH_TAU_MAX,
                               HAFF_TAU_MAX, PROFILE_BINS, TAU_FIT_MIN, VISCOSITY_WINDOW_TAU)
@@ -78,9 +78,10 @@ def is_entry(item) -> bool:
 
 # ---------------------------------------------------------------- per-frame measurements
 
-def shear_fit_of(frame) -> fits.ShearStateFit:
+def shear_fit_of(frame) -> shear_fits.ShearStateFit:
     """The shear state of one frame (T̄ from the residual thermal velocities)."""
-    return fits.fit_shear_state(frame.positions, frame.velocities, frame.box_length, mass=MASS)
+    return shear_fits.fit_shear_state(frame.positions, frame.velocities, frame.box_length,
+                                      mass=MASS)
 
 
 def energy_of(frame) -> float:
@@ -119,8 +120,8 @@ def transverse_mode_history(frames, phi, alpha):
     The power is 1 + (|u_k⊥|² − Σ_j v_j⊥²)/(N T̄/m), averaged over the vectors of equal |k|:
     Σ_j v_j⊥² is the incoherent floor (the value for positions uncorrelated with velocities),
     so the power is 1 for noise and 1 + β g(τ; z) while a noise-driven mode grows at z⊥(k)
-    (fits.growth_from_noise). T̄ is the coarse-grained temperature (every long-wavelength flow
-    removed), so a mode's own flow does not enter its normalisation.
+    (growth_fits.growth_from_noise). T̄ is the coarse-grained temperature (every long-wavelength
+    flow removed), so a mode's own flow does not enter its normalisation.
     """
     from analysis import fourier
     from analysis.fields import CoarseGrainedFields
@@ -146,7 +147,7 @@ def transverse_mode_history(frames, phi, alpha):
     return k, power
 
 
-def profiles_of(frame, shear: fits.ShearStateFit, n_bins=PROFILE_BINS):
+def profiles_of(frame, shear: shear_fits.ShearStateFit, n_bins=PROFILE_BINS):
     """δñ, δT̃ along the gradient axis with the fitted shear flow removed from each particle."""
     from analysis.fields import CoarseGrainedFields
 
@@ -169,7 +170,7 @@ def _final_state(frame, N, phi, alpha, n_bins):
     E_over_T = E / T.value
     fields, profile = profiles_of(frame, shear, n_bins)
     gradient = "y" if shear.gradient_axis == 1 else "x"
-    profiles = fits.fit_density_temperature_profiles(
+    profiles = shear_fits.fit_density_temperature_profiles(
         profile.centers, profile.delta_n, profile.delta_T, shear.k0, shear.phase.value)
     at = f"at τ = {frame.tau:g}"
     return {
@@ -230,8 +231,8 @@ def _temperature_from_omega(timeseries, N, phi, alpha, tau_fit_min, T_e_fit=None
     from analysis import theory
 
     omega0 = theory.collision_frequency(phi, T=T0)
-    from_omega = fits.temperature_from_collision_rate(timeseries["t"], timeseries["tau"], omega0,
-                                                      tau_min=tau_fit_min, T0=T0)
+    from_omega = clock_fits.temperature_from_collision_rate(timeseries["t"], timeseries["tau"],
+                                                            omega0, tau_min=tau_fit_min, T0=T0)
     reference = {} if T_e_fit is None else {"theory": T_e_fit["value"],
                                             "theory_sem": T_e_fit["sem"],
                                             "theory_label": "T_e of the T̄ fit"}
@@ -286,7 +287,7 @@ def _haff(timeseries, phi, alpha, haff_tau_max):
     energy = fits.fit_exponential_decay(tau, E, x_max=haff_tau_max)
     g0_measured = 0.5 * energy.rate.value
     g0 = theory.gamma0(alpha)
-    omega0 = fits.initial_collision_frequency(t, tau, g0_measured, tau_max=haff_tau_max)
+    omega0 = clock_fits.initial_collision_frequency(t, tau, g0_measured, tau_max=haff_tau_max)
     return {
         "gamma0_haff": entry(g0_measured, sem=0.5 * energy.rate.sem,
                              window=energy.window, window_of="tau", theory=g0,

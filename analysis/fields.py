@@ -28,7 +28,7 @@ gives T̄ = 1 within 0.5 % at every h from 1σ to 14σ (sd 0.049 at h = 14σ, 0.
 error of 0.099 (1σ), 0.086 (1.47σ), 0.079 (1.75σ), 0.084 (2σ), 0.095 (2.34σ), 0.115 (2.8σ). The
 optimum is flat around 1.75–2σ; the default cell side is 2σ, its larger end, which gives ~2 disks
 per cell at φ = 0.4 and 14 × 14 cells at N = 400 (readable flow arrows, fewer empty cells).
-For the late-time T̄ the shear fit (analysis/fits.py) removes the flow without this bias, and
+For the late-time T̄ the shear fit (analysis/shear_fits.py) removes the flow without this bias, and
 takes the spatial mean of T(r) over strips along the gradient (docs/physics.md §3) instead of this
 density-weighted one, which reads 5% low in the late shear state at N = 400.
 """

@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from analysis import fits, theory, transport
+from analysis import fits, shear_fits, theory, transport
 from analysis.windows import TAU_FIT_MIN
 
 D = 2                       # disks
@@ -240,7 +240,8 @@ class ShearHydrodynamics:
     # ----------------------------------------------------------------- observables
     def observables(self, state):
         """(E/T̄, A/v̄0, θ) of a scaled state; A, θ from the n-weighted fit of u_x to
-        c + a cos k0y + b sin k0y, as the MD fits every particle's v_x (fits.fit_shear_state)."""
+        c + a cos k0y + b sin k0y, as the MD fits every particle's v_x
+        (shear_fits.fit_shear_state)."""
         s = self.scene
         n, ux, uy, T = self.primitive(state)
         E_over_T = float(np.mean(0.5 * D * n * T + 0.5 * n * (ux ** 2 + uy ** 2)) / np.mean(n))
@@ -339,7 +340,7 @@ def predictions(history: HydroHistory, tau_fit_min=TAIL_TAU_MIN) -> dict:
     decay = fits.fit_temperature_decay(history.tau, history.T_bar, tau_min=tau_fit_min)
     tail = fits.fit_tail(history.t, history.E, s.N, t_min=float(history.t[late].min()))
     y, dn, dT, _ = history.profiles()
-    profile = fits.fit_density_temperature_profiles(y, dn, dT, s.k0, theta)
+    profile = shear_fits.fit_density_temperature_profiles(y, dn, dT, s.k0, theta)
     change = history.E_over_T[late][-1] / history.E_over_T[late][0]
     # reduced shear rate a* = |∂y u_x|/ω(n, T): Navier–Stokes order assumes a* ≪ 1
     n, ux, _, T = history.solver.primitive(history.final_state)

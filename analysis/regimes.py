@@ -14,7 +14,7 @@ the dumps with τ ≥ ½ τ_last), in this order:
        more than 3 of its sd: f > E_hom[f] + 3 sd_hom[f], both for Poisson cells, which bound a
        homogeneous hard-disk gas's (S(k) < 1) from above. Clusters take precedence: a
        clustering gas also carries shear flows.
-    2. "shear" when the shear-mode amplitude A/v̄0 (fits.fit_shear_state, the quantity
+    2. "shear" when the shear-mode amplitude A/v̄0 (shear_fits.fit_shear_state, the quantity
        analysis.json calls shear_amplitude_over_v0) exceeds its thermal-noise level:
        A/v̄0 > SHEAR_NOISE_FACTOR / √N. For a homogeneous Maxwell gas the fit's two
        coefficients of cos k0s, sin k0s each have sd (2T/N)^½, i.e. (1/N)^½ in units of
@@ -199,13 +199,13 @@ def classify_frames(frames) -> RegimeMeasurement:
     kept: a mean over frames scatters less, so they are conservative for it."""
     import dataclasses
 
-    from analysis import fits, structure
+    from analysis import shear_fits, structure
 
     frames = list(frames)
     if not frames:
         raise ValueError("frames: need at least one frame")
     L, N = frames[-1].box_length, len(frames[-1].positions)
-    shear = np.mean([fits.fit_shear_state(f.positions, f.velocities, L).scaled_amplitude.value
+    shear = np.mean([shear_fits.fit_shear_state(f.positions, f.velocities, L).scaled_amplitude.value
                      for f in frames])
     measures = [structure.cluster_measure(f.positions, L) for f in frames]
     mean = dataclasses.replace(

@@ -211,14 +211,14 @@ LINEAR_DELTA_N = 0.2        # a density wave's amplitude δñ up to which it cou
 def density_growth_rates(tau, S, S_sem=None, N=None, tau_min=None, delta_n_max=LINEAR_DELTA_N,
                          z_bound=0.3):
     """z of each shell's density power S(k, τ)/S(k, τ_a) ≃ 1 + β g(τ − τ_a; z)
-    (fits.fit_noise_driven_growth: a linear mode driven by noise), over the linear stage:
+    (growth_fits.fit_noise_driven_growth: a linear mode driven by noise), over the linear stage:
     from the first frame with τ ≥ tau_min (τ_a: after the initial state's own relaxation; a
     lattice-like start has S ≪ 1 and first relaxes to the gas's level) while the mode's
     amplitude δñ = 2(S/N)^½ stays ≤ delta_n_max (N given; beyond it the wave saturates).
     |n_k|² grows as e^{2zτ}: z compares with Re z_H(k) (theory.dispersion_relations) where the
     heat mode dominates the density (k < k*_H). Returns a list of fits.Estimate, one per shell
     (NaN where fewer than 3 frames are left or the model does not fit)."""
-    from analysis import fits
+    from analysis import fits, growth_fits
 
     tau = np.asarray(tau, dtype=float)
     S = np.asarray(S, dtype=float)
@@ -243,6 +243,6 @@ def density_growth_rates(tau, S, S_sem=None, N=None, tau_min=None, delta_n_max=L
             continue
         t, power = tau[use], S[use, j] / S[use, j][0]
         sem = None if S_sem is None else np.asarray(S_sem, dtype=float)[use, j] / S[use, j][0]
-        z, _ = fits.fit_noise_driven_growth(t - t[0], power, sem, z_bound=z_bound)
+        z, _ = growth_fits.fit_noise_driven_growth(t - t[0], power, sem, z_bound=z_bound)
         rates.append(z)
     return rates

@@ -238,10 +238,11 @@ def fit_power_law(N, y, y_sem) -> PowerLawFit:
 
 
 def shear_mode_growth(group) -> dict | None:
-    """z⊥(k) of one N from the seed-mean power of its early shear modes (fits.fit_growth_rates
-    with the seeds' sem), and the line z = γ0 − D⊥k² through them. None without power tables;
-    {"note": why} when they cannot be fitted (one seed, one k, dumps that differ)."""
-    from analysis import fits, theory
+    """z⊥(k) of one N from the seed-mean power of its early shear modes
+    (growth_fits.fit_growth_rates with the seeds' sem), and the line z = γ0 − D⊥k² through them.
+    None without power tables; {"note": why} when they cannot be fitted (one seed, one k, dumps
+    that differ)."""
+    from analysis import growth_fits, theory
 
     tables = [r.mode_power for r in group if r.mode_power]
     if not tables:
@@ -265,13 +266,13 @@ def shear_mode_growth(group) -> dict | None:
     z_theory = [float(theory.z_perp(kj, phi, alpha)) for kj in k]
     if len(k) == 1:       # k0 alone is unstable: its z, no line
         try:
-            z, _ = fits.fit_noise_driven_growth(tau, mean[:, 0], sem[:, 0])
+            z, _ = growth_fits.fit_noise_driven_growth(tau, mean[:, 0], sem[:, 0])
         except ValueError as error:
             return {"note": str(error), "k": list(k)}
         return {"k": list(k), "z": [z.value], "z_sem": [z.sem], "z_theory": z_theory,
                 "window": [float(tau.min()), float(tau.max())], "seeds": len(tables)}
     try:
-        fit = fits.fit_growth_rates(tau, mean, k, sem)
+        fit = growth_fits.fit_growth_rates(tau, mean, k, sem)
     except ValueError as error:
         return {"note": str(error), "k": list(k)}
     return {"k": list(k), "z": fit.z.tolist(), "z_sem": fit.z_sem.tolist(),
@@ -286,7 +287,7 @@ def shear_mode_growth(group) -> dict | None:
 def pooled_growth(sizes) -> dict | None:
     """z = γ0 − D⊥k² through the growth rates of every N (the theory's z⊥ depends on k only),
     from the points with a finite, positive error; None with fewer than 3."""
-    from analysis import fits, theory
+    from analysis import growth_fits, theory
 
     k, z, z_sem = [], [], []
     for size in sizes:
@@ -296,7 +297,7 @@ def pooled_growth(sizes) -> dict | None:
                 k.append(kj), z.append(zj), z_sem.append(ej)
     if len(k) < 3:
         return None
-    gamma0, D_perp = fits.fit_dispersion_line(k, z, z_sem)
+    gamma0, D_perp = growth_fits.fit_dispersion_line(k, z, z_sem)
     phi, alpha = sizes[0]["phi"], sizes[0]["alpha"]
     return {"gamma0": {"mean": gamma0.value, "sem": gamma0.sem},
             "gamma0_theory": float(theory.gamma0(alpha)),

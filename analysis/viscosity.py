@@ -59,7 +59,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import fits, theory, transport
+from analysis import fits, shear_fits, theory, transport
 from analysis.windows import PROFILE_BINS, TAU_FIT_MIN
 from analysis.hydrodynamics import bgk_viscosity_factor
 
@@ -250,7 +250,7 @@ def run_window(frame, settings, n_strips=PROFILE_BINS, window_tau=WINDOW_TAU,
     T_ref = float(settings.get("T_ref", 1.0))
     L = float(frame.box_length)
     N = frame.n_particles
-    shear = fits.fit_shear_state(frame.positions, frame.velocities, L)
+    shear = shear_fits.fit_shear_state(frame.positions, frame.velocities, L)
     flow_axis = shear.flow_axis
     lam = float(frame.lam) if np.isfinite(frame.lam) else 1.0
     velocities = frame.velocities * lam

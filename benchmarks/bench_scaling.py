@@ -8,7 +8,7 @@
 2. Analysis: what one dump costs in analysis/ on a synthetic frame of N disks (uniform
    positions, Maxwellian velocities plus a k0 shear): reading the dump (analysis/reading.py),
    CoarseGrainedFields, the gridded FFT modes (analysis/fourier.py, pyfftw), the exact particle
-   modes of the 24 smallest k, and fit_shear_state (analysis/fits.py). Median of repeats.
+   modes of the 24 smallest k, and fit_shear_state (analysis/shear_fits.py). Median of repeats.
 
     .venv/bin/python benchmarks/bench_scaling.py [--sizes 400 1600 6400 25600 100000]
         [--ranks 1 2] [--atom-steps 3e7] [--skip-sim] [--skip-analysis]
@@ -166,7 +166,7 @@ def _median_seconds(function, repeats=ANALYSIS_REPEATS) -> float:
 def analysis_costs(N, workdir: Path) -> dict:
     from analysis import fourier
     from analysis.fields import CoarseGrainedFields
-    from analysis.fits import fit_shear_state
+    from analysis.shear_fits import fit_shear_state
     from analysis.reading import read_frame
 
     positions, velocities, L = synthetic_frame(N)

@@ -185,7 +185,7 @@ class TheoryRunPlan:
       0.3 % multiplicative noise on E;
     * early dumps (τ = 1 … 20) with transverse modes at k0, √2 k0, 2k0 growing at the theory's
       z⊥(k) = γ0 − D⊥k² as noise-driven modes do (coherent power ∝ (e^{2zτ} − 1)/(2z),
-      fits.growth_from_noise) over Maxwellian noise;
+      growth_fits.growth_from_noise) over Maxwellian noise;
     * late dumps (τ = 200, 250, … 600) in the shear state ê_x A0 v̄0 cos(k0 y + θ), with a
       planted half-period density modulation δñ = ε cos 2(k0y + θ) and
       δT̃ = −ratio·ε cos 2(k0y + θ).
@@ -240,7 +240,7 @@ def _stratified_y(rng, L, k0, theta, epsilon, n):
 def write_theory_run(path, seed=3):
     """A run folder in the ARCHITECTURE.md formats that follows the theory's laws
     (``TheoryRunPlan``); the planted late-state truth in ``path / THEORY_RUN.planted_file``."""
-    from analysis import fits, theory
+    from analysis import growth_fits, theory
 
     plan = THEORY_RUN
     N, PHI, ALPHA, THETA, EPSILON = plan.N, plan.phi, plan.alpha, plan.theta, plan.epsilon
@@ -296,7 +296,7 @@ def write_theory_run(path, seed=3):
             positions = rng.uniform(0.0, L, size=(N, 2))
             velocities = rng.normal(scale=np.sqrt(T), size=(N, 2))
             for (n_vec, direction), z in zip(early_modes, planted["z"]):
-                a = plan.initial_mode_amplitude * np.sqrt(fits.growth_from_noise(tau_k, z))
+                a = plan.initial_mode_amplitude * np.sqrt(growth_fits.growth_from_noise(tau_k, z))
                 velocities += np.outer(a * v0 * np.cos(k0 * positions @ n_vec), direction)
         else:
             positions = np.column_stack([rng.uniform(0.0, L, N),

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from analysis import analyse, fits, theory
+from analysis import analyse, growth_fits, theory
 from conftest import THEORY_RUN, lammps_gas_settings, shear_wave_gas, write_theory_run
 
 N, PHI, ALPHA = THEORY_RUN.N, THEORY_RUN.phi, THEORY_RUN.alpha
@@ -106,7 +106,7 @@ def test_growth_rates(analysed):
     _, result = analysed
     table = result["mode_power"]
     assert len(table["tau"]) == len(EARLY_TAU) and len(table["k"]) == 3
-    fit = fits.fit_growth_rates(table["tau"], table["power"], table["k"])
+    fit = growth_fits.fit_growth_rates(table["tau"], table["power"], table["k"])
     n_sigma = stats.t.ppf(1 - 0.0015, df=18)
     for kj, z, z_sem in zip(fit.k, fit.z, fit.z_sem):
         assert abs(z - theory.z_perp(kj, PHI, ALPHA)) < n_sigma * z_sem, (kj, z, z_sem)

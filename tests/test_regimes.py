@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from analysis import fits, regimes, structure, theory
+from analysis import regimes, shear_fits, structure, theory
 from conftest import homogeneous_gas, planted_clusters
 
 PHI = 0.4
@@ -82,7 +82,7 @@ def test_shear_noise_model_of_the_fit():
     values = []
     for seed in range(n_samples):
         gas = homogeneous_gas(N=N, seed=1000 + seed)
-        values.append(fits.fit_shear_state(gas.positions, gas.velocities, gas.L)
+        values.append(shear_fits.fit_shear_state(gas.positions, gas.velocities, gas.L)
                       .scaled_amplitude.value)
     values = np.array(values)
     expected = sigma * math.sqrt(math.pi / 2) * (2 - 2 ** -0.5)

@@ -346,14 +346,14 @@ def test_runs_whose_E_over_T_is_not_stationary_do_not_enter_the_tail_fit(tmp_pat
 def test_growth_rates_are_fitted_to_the_seed_mean_power(tmp_path):
     # 8 seeds of noise-driven modes (power 1 + β g(τ; z), 30% multiplicative scatter per seed,
     # as one realisation of two vectors per |k|): the seed mean gives the planted z within errors
-    from analysis import fits
+    from analysis import growth_fits
     rng = np.random.default_rng(5)
     tau = [1.0, 2.0, 5.0, 10.0, 20.0, 30.0]
     k = [0.2242, 0.3171, 0.4484]
     z_planted = [0.0694 - 0.34 * kj**2 for kj in k]
     runs = []
     for seed in range(1, 9):
-        power = [[(1.0 + 0.15 * float(fits.growth_from_noise(t, z)))
+        power = [[(1.0 + 0.15 * float(growth_fits.growth_from_noise(t, z)))
                   * math.exp(0.3 * rng.standard_normal()) for z in z_planted] for t in tau]
         folder = write_run(tmp_path / f"seed{seed}", 400, seed, {"B": B_PLANTED})
         path = folder / "analysis.json"

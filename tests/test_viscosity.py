@@ -114,7 +114,7 @@ def test_per_atom_virial_summed_per_strip_is_the_global_virial():
 
 def _decay_D(positions, velocities, settings, tau=40):
     """D⊥ from the wave's own decay: ln A(τ) falls at D⊥k0² per collision (no rescaling)."""
-    from analysis import fits
+    from analysis import shear_fits
 
     L_box, N = settings["L"], settings["N"]
     lmp = viscosity.rebuild(positions, velocities, settings)
@@ -126,7 +126,7 @@ def _decay_D(positions, velocities, settings, tau=40):
             x = np.mod(lmp.numpy.extract_atom("x")[:N, :2], L_box)
             v = lmp.numpy.extract_atom("v")[:N, :2].copy()
             taus.append(2 * (float(lmp.numpy.extract_compute("cp", 0, 1)[0]) - start) / N)
-            log_A.append(math.log(fits.fit_shear_state(x, v, L_box).amplitude.value))
+            log_A.append(math.log(shear_fits.fit_shear_state(x, v, L_box).amplitude.value))
             lmp.command("run 1000")
     finally:
         lmp.close()

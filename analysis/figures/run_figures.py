@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import analyse, fits, windows
+from analysis import analyse, growth_fits, shear_fits, windows
 from analysis.figures.style import panel_note, plain_log_ticks, plt, save_figure
 
 THEORY_STYLE = {"color": "k", "linestyle": "--", "linewidth": 1.2}
@@ -188,7 +188,7 @@ def plot_density_temperature(frame, phi, alpha, n_bins=windows.PROFILE_BINS, ax=
     fig, ax = _new_axes(ax)
     shear = analyse.shear_fit_of(frame)
     _, profile = analyse.profiles_of(frame, shear, n_bins)
-    result = fits.fit_density_temperature_profiles(profile.centers, profile.delta_n,
+    result = shear_fits.fit_density_temperature_profiles(profile.centers, profile.delta_n,
                                                    profile.delta_T, shear.k0, shear.phase.value)
     coord_name = "y" if shear.gradient_axis == 1 else "x"
     grid = np.linspace(0, frame.box_length, 400)
@@ -260,10 +260,10 @@ def plot_shear_growth(frames, phi, alpha, growth_tau_max=windows.GROWTH_TAU_MAX,
         ax.semilogy(tau, power[:, j], "o", color=colour, label=f"k = {kj:.3f}/σ")
         z = float(theory.z_perp(kj, phi, alpha))
         try:
-            beta = fits.fit_noise_strength(tau, power[:, j], z).value
+            beta = growth_fits.fit_noise_strength(tau, power[:, j], z).value
         except ValueError:
             continue
-        ax.semilogy(grid, 1.0 + beta * fits.growth_from_noise(grid, z), color=colour,
+        ax.semilogy(grid, 1.0 + beta * growth_fits.growth_from_noise(grid, z), color=colour,
                     linestyle="--", linewidth=1.0)
     ax.plot([], [], color="0.3", linestyle="--",
             label="1 + β g(τ; z⊥ of the theory), noise strength β fitted")
