@@ -459,3 +459,25 @@ def job_counts(output: str) -> dict:
             break
         counts[parts[0]] = int(parts[1])
     return counts
+
+
+# ---------------------------------------------------------------- estimates and their errors
+# (tests/test_fits.py, test_clock_fits.py, test_shear_fits.py, test_growth_fits.py)
+# Single fits must land within 3 standard errors of the planted value (0.3 % two-sided misses
+# per check for Gaussian estimates). Calibration: over 200 seeded repetitions the scatter of an
+# estimate against the rms of its reported sem; the scatter is known to ~5 %, so 20 % is allowed.
+N_REPETITIONS = 200
+CALIBRATION_TOLERANCE = 0.20
+
+
+def assert_calibrated(estimates, sems, label):
+    import numpy as np
+    scatter = np.std(estimates, ddof=1)
+    reported = np.sqrt(np.mean(np.square(sems)))
+    assert abs(reported / scatter - 1.0) < CALIBRATION_TOLERANCE, \
+        f"{label}: scatter {scatter:.3g} vs reported sem {reported:.3g}"
+
+
+def assert_within_sigmas(estimate, planted, n_sigma=3.0):
+    assert abs(estimate.value - planted) < n_sigma * estimate.sem, \
+        f"{estimate.value} ± {estimate.sem} vs planted {planted}"

@@ -12,21 +12,7 @@ import numpy.testing as npt
 import pytest
 
 from analysis import clock_fits
-
-N_REPETITIONS = 200
-CALIBRATION_TOLERANCE = 0.20
-
-
-def assert_calibrated(estimates, sems, label):
-    scatter = np.std(estimates, ddof=1)
-    reported = np.sqrt(np.mean(np.square(sems)))
-    assert abs(reported / scatter - 1.0) < CALIBRATION_TOLERANCE, \
-        f"{label}: scatter {scatter:.3g} vs reported sem {reported:.3g}"
-
-
-def assert_within_sigmas(estimate, planted, n_sigma=3.0):
-    assert abs(estimate.value - planted) < n_sigma * estimate.sem, \
-        f"{estimate.value} ± {estimate.sem} vs planted {planted}"
+from conftest import N_REPETITIONS, assert_calibrated, assert_within_sigmas
 
 
 TAU = np.linspace(150.0, 600.0, 200)

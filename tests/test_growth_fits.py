@@ -10,11 +10,7 @@ import numpy.testing as npt
 import pytest
 
 from analysis import growth_fits
-
-
-def assert_within_sigmas(estimate, planted, n_sigma=3.0):
-    assert abs(estimate.value - planted) < n_sigma * estimate.sem, \
-        f"{estimate.value} ± {estimate.sem} vs planted {planted}"
+from conftest import assert_within_sigmas
 
 
 L_BOX = 28.025
