@@ -184,6 +184,8 @@ def main(argv=None) -> int:
     except ValueError as error:
         print(f"python -m driver run: {error}", file=sys.stderr)
         return 2
+    from driver.lammps_instance import forget_lost_pmi
+    forget_lost_pmi()      # PMI variables without their socket: a singleton, then the check below
     from mpi4py import MPI
     world = MPI.COMM_WORLD.Get_size()
     if args.ranks is not None and args.ranks != world:

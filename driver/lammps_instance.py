@@ -2,16 +2,40 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
-from mpi4py import MPI  # noqa: F401  (must come before lammps: it loads libmpi.so.12)
-from lammps import lammps
+PMI_VARIABLES = ("PMI_FD", "PMI_RANK", "PMI_SIZE", "PMI_JOBID")
 
-from driver.plugin import load_plugin
+
+def forget_lost_pmi(environ=os.environ) -> bool:
+    """Drop SLURM's PMI variables when their socket is not open in this process; True if so.
+
+    srun hands each task the PMI socket as an open descriptor (PMI_FD). A program between srun
+    and us that closes inherited descriptors (snakemake's job step runs each rule's shell so)
+    leaves the variables without the socket, and MPICH's MPI_Init then aborts ("PMI_Init
+    returned -1"). A process that only needs itself (the analysis' LAMMPS rebuilds) can start
+    as an MPI singleton instead. Must run before mpi4py's MPI is imported."""
+    fd = environ.get("PMI_FD")
+    if fd is None:
+        return False
+    try:
+        os.fstat(int(fd))
+        return False
+    except (OSError, ValueError):
+        for name in PMI_VARIABLES:
+            environ.pop(name, None)
+        return True
 
 
 def new_lammps(comm=None, log: str | Path | None = None, screen: bool = False, plugin: bool = True):
     """A LAMMPS instance on `comm` (default: this process alone) with ihs/disk loaded."""
+    forget_lost_pmi()
+    from mpi4py import MPI  # noqa: F401  (must come before lammps: it loads libmpi.so.12)
+    from lammps import lammps
+
+    from driver.plugin import load_plugin
+
     args = ["-log", str(log) if log else "none", "-nocite"]
     if not screen:
         args += ["-screen", "none"]
