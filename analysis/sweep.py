@@ -206,6 +206,17 @@ class PowerLawFit:
     N: tuple
 
 
+def seed_entry(group, key) -> dict:
+    """{"mean", "sem"} of one quantity over the runs (seeds) of one N (seed_statistics)."""
+    mean, sem = seed_statistics([r.values[key][0] for r in group],
+                                [r.values[key][1] for r in group])
+    return {"mean": mean, "sem": sem}
+
+
+def measured_in_some_seed(group, key) -> bool:
+    return any(math.isfinite(r.values[key][0]) for r in group)
+
+
 def fit_power_law(N, y, y_sem) -> PowerLawFit:
     """Weighted least squares ln y = p ln N + c, σ(ln y) = y_sem/y (see module docstring).
 
@@ -383,11 +394,6 @@ def model_exponent(sizes, N_fit, suffix) -> dict:
             f"N_fit_{suffix}": [int(n) for n in usable]}
 
 
-def hydro_exponent(sizes, N_fit) -> dict:
-    """Slope of ln(B_hydro·N^{6/d}) on ln N over N_fit (module docstring); {} with < 2 sizes."""
-    return model_exponent(sizes, N_fit, "hydro")
-
-
 def measured_viscosity_entry(N, phi, alpha, D_perp) -> dict:
     """The zeroth-order theory at this N with the measured D⊥ (module docstring); {} when the
     runs measured none."""
@@ -487,21 +493,14 @@ class _SceneSweep:
                      **{k: group[0].settings[k] for k in ("tau_end", "kappa",
                                                            "steps_per_contact")}}
             for key in QUANTITIES:
-                mean, sem = seed_statistics([r.values[key][0] for r in group],
-                                            [r.values[key][1] for r in group])
-                entry[key] = {"mean": mean, "sem": sem}
+                entry[key] = seed_entry(group, key)
                 if key in group[0].theory:
                     entry[f"{key}_theory"] = group[0].theory[key]
             for key in OPTIONAL_QUANTITIES:
-                if any(math.isfinite(r.values[key][0]) for r in group):
-                    mean, sem = seed_statistics([r.values[key][0] for r in group],
-                                                [r.values[key][1] for r in group])
-                    entry[key] = {"mean": mean, "sem": sem}
-            if any(math.isfinite(r.values["D_perp_mode_from_stress"][0]) for r in group):
-                for key in VISCOSITY_QUANTITIES:
-                    mean, sem = seed_statistics([r.values[key][0] for r in group],
-                                                [r.values[key][1] for r in group])
-                    entry[key] = {"mean": mean, "sem": sem}
+                if measured_in_some_seed(group, key):
+                    entry[key] = seed_entry(group, key)
+            if measured_in_some_seed(group, "D_perp_mode_from_stress"):
+                entry.update({key: seed_entry(group, key) for key in VISCOSITY_QUANTITIES})
                 entry.update(measured_viscosity_entry(
                     N, entry["phi"], entry["alpha"], entry["D_perp_mode_from_stress"]["mean"]))
             growth = shear_mode_growth(group)
@@ -541,7 +540,7 @@ class _SceneSweep:
         if growth is not None:
             sweep["growth"] = growth
         if hydro:
-            sweep.update(hydro_exponent(sizes, list(fit.N) if fit else []))
+            sweep.update(model_exponent(sizes, list(fit.N) if fit else [], "hydro"))
         sweep.update(model_exponent(sizes, list(fit.N) if fit else [], "measured_viscosity"))
         if fit_note:
             sweep["note"] = fit_note

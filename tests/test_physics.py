@@ -151,23 +151,22 @@ def test_a_run_made_with_other_physics_numbers_is_another_run(tmp_path, policy):
         assert json.loads((tmp_path / "run.json").read_text())["L"] == settings.box_length
 
 
+def lines_matching(folder, pattern) -> list:
+    """Each line of folder/*.py (as "path:line") that matches the regex pattern at its start."""
+    import re
+    return [f"{path.relative_to(ROOT)}:{number}"
+            for path in sorted((ROOT / folder).glob("*.py"))
+            for number, line in enumerate(path.read_text().splitlines(), 1)
+            if re.match(pattern, line)]
+
+
 def test_the_driver_imports_nothing_from_analysis_not_even_lazily():
     # the import test above sees module-level imports only; an import inside a function would
     # make the driver depend on post-processing all the same
-    import re
-    offenders = [f"{path.relative_to(ROOT)}:{number}"
-                 for path in sorted((ROOT / "driver").glob("*.py"))
-                 for number, line in enumerate(path.read_text().splitlines(), 1)
-                 if re.match(r"\s*(from analysis\b|import analysis\b)", line)]
-    assert offenders == []
+    assert lines_matching("driver", r"\s*(from analysis\b|import analysis\b)") == []
 
 
 def test_no_test_module_imports_another():
     # what tests share lives in tests/conftest.py; a test module importing another makes the
     # second one's edits break the first's collection
-    import re
-    offenders = [f"{path.relative_to(ROOT)}:{number}"
-                 for path in sorted((ROOT / "tests").glob("*.py"))
-                 for number, line in enumerate(path.read_text().splitlines(), 1)
-                 if re.match(r"\s*(from test_\w+ import|import test_\w+)", line)]
-    assert offenders == []
+    assert lines_matching("tests", r"\s*(from test_\w+ import|import test_\w+)") == []
