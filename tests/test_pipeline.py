@@ -145,14 +145,11 @@ def render_sbatch(get_submit_command, resources, threads):
     return get_submit_command(_StubJob(resources, threads), params)
 
 
+# one refusal of each source through snakemake (the wiring: refused before anything ran); the
+# plan's refusals one by one: tests/test_plan.py, the schema's: tests/test_config_check.py
 @pytest.mark.parametrize("override, message", [
     ("phi: 0.9", "'phi'"),                                   # schema: above 0.75
-    ("dump_tau: [1, 20]", "config 'dump_tau'"),              # cross-field: beyond tau_end = 10
-    ("tau_fit_min: 10", "config 'tau_fit_min'"),             # cross-field: not below tau_end
-    ("figure_runs: [400]", "config 'figure_runs'"),          # cross-field: not a swept N
-    # the driver's own rules, at plan time: κ = 0.05 is too soft for a dilute gas ...
-    ("phi: 0.01", "the run with N = 30: kappa = 0.05 at phi = 0.01"),
-    ("chunk_tau: 20", "chunk_tau must be in (0, 10]"),       # ... and chunk_tau <= 10
+    ("dump_tau: [1, 20]", "config 'dump_tau'"),              # the plan: beyond tau_end = 10
 ])
 def test_bad_config_is_refused_naming_the_field(tmp_path, override, message):
     # a YAML file, as a user writes one (--config lists work too: tests/test_config_check.py)
@@ -212,17 +209,6 @@ def folder_state(folder):
             for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-def test_a_larger_tau_end_on_an_existing_folder_is_not_refused(tmp_path):
-    # the driver carries such runs on from their last checkpoint (driver/run_record.py extends)
-    fake_finished_runs(tmp_path, merged_test_config())
-    longer = tmp_path / "longer.yaml"
-    longer.write_text("tau_end: 20\n")
-    result = snakemake(tmp_path, "-n", "--configfile", str(ROOT / "config" / "test.yaml"),
-                       str(longer))
-    out = result.stdout + result.stderr
-    assert result.returncode == 0 and "other settings" not in out, out[-3000:]
-
-
 def test_changed_run_setting_on_an_existing_folder_is_refused_before_anything_is_written(tmp_path):
     """alpha = 0.9 over runs made at 0.85 (a copied folder: no .snakemake metadata): refused at
     plan time naming the field, the folder and the way out; nothing in it is rewritten (before,
@@ -242,22 +228,6 @@ def test_changed_run_setting_on_an_existing_folder_is_refused_before_anything_is
     # the same settings plan no simulation (the runs are finished) and are not refused
     same = snakemake(tmp_path, "-n", "--configfile", str(ROOT / "config" / "test.yaml"))
     assert same.returncode == 0, same.stderr[-3000:]
-
-
-@pytest.mark.parametrize("launcher, message", [
-    (".venv/bin/mpiexec-missing", "is not an executable file"),
-    ("no-such-mpirun", "is not on PATH"),
-])
-def test_a_wrong_mpi_launcher_is_refused_at_plan_time(tmp_path, launcher, message):
-    result = snakemake(tmp_path, "-n", "--configfile", str(ROOT / "config" / "test.yaml"),
-                       "--config", "ranks=2", f"launcher={launcher}")
-    out = result.stdout + result.stderr
-    assert result.returncode != 0
-    assert "config 'launcher'" in out and message in out and "ranks = 2" in out, out[-3000:]
-    # one rank: the launcher is not used, so not checked
-    fine = snakemake(tmp_path, "-n", "--configfile", str(ROOT / "config" / "test.yaml"),
-                     "--config", f"launcher={launcher}")
-    assert fine.returncode == 0, fine.stderr[-3000:]
 
 
 def test_the_simulate_rule_passes_the_rank_count_to_the_driver(tmp_path):
@@ -439,24 +409,9 @@ SCENES_CONFIG = ["--configfile", str(ROOT / "config" / "test.yaml"),
                  str(ROOT / "config" / "test_scenes.yaml")]
 
 
+# the plan's scene refusals one by one: tests/test_plan.py; here the one that asks the plugin
+# (LAMMPS in the main snakemake process), through snakemake
 @pytest.mark.parametrize("override, message", [
-    # schema: a scene's phi above 0.75, alpha outside (0, 1), N neither a list nor auto
-    ("scenes: [{phi: 0.8, alpha: 0.85}]",
-     "config 'scenes'[0] 'phi': 0.8 is greater than the maximum of 0.75"),
-    ("scenes: [{phi: 0.4, alpha: 1.5}]", "config 'scenes'[0] 'alpha': 1.5 is greater"),
-    ("scenes: [{phi: 0.4, alpha: 0.85, N: some}]", "does not match '^auto$'"),
-    # cross-field, at plan time
-    ("auto_N: {N_max: 100}\nscenes: [{phi: 0.4, alpha: 0.95, N: auto}]",
-     "config 'scenes'[0] 'N': auto finds no size inside the window"),
-    ("scenes: [{phi: 0.4, alpha: 1.0, N: auto}]",     # the elastic gas, refused by the schema
-     "config 'scenes'[0] 'alpha': 1.0 is greater than or equal to the maximum of 1"),
-    ("scenes: [{phi: 0.4, alpha: 0.85}, {phi: 0.4, alpha: 0.85, N: [40]}]",
-     "config 'scenes'[1]: phi = 0.4, alpha = 0.85 is also scene 0"),
-    ("stiff_limit: {enabled: true, N: 30, kappas: [0.1]}",
-     "config 'stiff_limit': enabled with several scenes"),
-    ("scenes: [{phi: 0.4, alpha: 0.85, tau_end: 5}]", "config 'scenes'[0] 'dump_tau'"),
-    # the driver's rules per scene: kappa 0.05 is too soft at phi = 0.01
-    ("scenes: [{phi: 0.01, alpha: 0.85}]", "config 'scenes'[0], the run with N = 30"),
     # the pair style's restitution guard: alpha 0.5 uncalibrated at 5 steps per contact
     ("scenes: [{phi: 0.4, alpha: 0.85}, {phi: 0.4, alpha: 0.5, N: [30], steps_per_contact: 5, "
      "calibrate: false}]", "config 'scenes'[1] 'calibrate': false at alpha = 0.5 and "

@@ -77,8 +77,10 @@ def check_stiff_limit():
         except ValueError as exc:
             raise ValueError(f"config 'stiff_limit', the run with N = {N}, kappa = {kappa:g}, "
                              f"steps_per_contact = {nc}: {exc}") from None
-    check_existing_runs(None, [(stiff_limit_run_dir(k, n, s), N, s, stiff_limit_accuracy(k, n))
-                               for k, n in stiff_limit_grid() for s in stiff_limit_seeds()])
+    if workflow.is_main_process:     # reads every run.json: once (workflow/plan.py)
+        check_existing_runs(None, [(stiff_limit_run_dir(k, n, s), N, s,
+                                    stiff_limit_accuracy(k, n))
+                                   for k, n in stiff_limit_grid() for s in stiff_limit_seeds()])
 
 
 check_stiff_limit()
