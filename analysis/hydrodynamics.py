@@ -458,15 +458,20 @@ def solve(N, phi, alpha, tau_end, model=transport.GARZO_DUFTY, M=None, cfl=CFL,
     if tau_end < tau_fit_min + 3 * RECORD_DTAU:   # refused before any step is spent
         raise ValueError(f"tau_end = {tau_end:g} leaves fewer than 3 records with τ >= "
                          f"{tau_fit_min:g} for the late fits")
-    history = ShearHydrodynamics(scene).run(tau_end)
+    return solution_entry(ShearHydrodynamics(scene).run(tau_end), tau_fit_min)
+
+
+def solution_entry(history: HydroHistory, tau_fit_min=TAIL_TAU_MIN) -> dict:
+    """solve()'s entry of a solution already run (analysis/hydro_product.py stores both)."""
+    s = history.scene
     result = predictions(history, tau_fit_min)
     a_max, factor = shear_thinning_estimate(history)
-    suffix = CLOSURE_SUFFIX[closure]
+    suffix = CLOSURE_SUFFIX[s.closure]
     result.update({f"shear_thinning_a_max_{suffix}": a_max,
                    f"bgk_viscosity_factor_{suffix}": factor,
-                   "hydro_model": model, "hydro_closure": closure, "hydro_grid_points": scene.M,
+                   "hydro_model": s.model, "hydro_closure": s.closure, "hydro_grid_points": s.M,
                    "hydro_steps": history.steps,
-                   "D_perp_hydro": float(transport.D_perp(phi, alpha, model))})
+                   "D_perp_hydro": float(transport.D_perp(s.phi, s.alpha, s.model))})
     return result
 
 

@@ -363,13 +363,38 @@ HYDRO_QUANTITIES = ("shear_amplitude_over_v0", "E_over_T", "decay_rate", "B", "d
                     "dn_amplitude", "dT_amplitude", "E_over_T_thermal")
 
 
+# (N, φ, α, τ_end, closure) -> solve()'s entry or the error, from the pipeline's hydrodynamics
+# products (--hydro, analysis/hydro_product.py): read, not solved again
+STORED_HYDRO = {}
+
+
+def use_hydro_products(folders) -> None:
+    """Take the 1D solutions of these product folders instead of solving them."""
+    from analysis import hydro_product
+
+    for folder in folders:
+        product = hydro_product.read_product(folder)
+        key = (product["N"], product["phi"], product["alpha"], product["tau_end"])
+        for closure, result in product["closures"].items():
+            STORED_HYDRO[(*key, closure)] = (
+                ValueError(result["error"]) if "error" in result else
+                {k: float("nan") if v is None else v for k, v in result.items()})
+
+
 @lru_cache(maxsize=None)
 def _hydro_solution(N, phi, alpha, tau_end, closure=None):
     """One 1D solve per (N, φ, α, τ_end, closure) and process (the figures and the summary
-    share it); closure None: hydrodynamics.NAVIER_STOKES."""
+    share it), or its stored product (use_hydro_products); closure None:
+    hydrodynamics.NAVIER_STOKES."""
     import time
 
     from analysis import hydrodynamics
+
+    stored = STORED_HYDRO.get((N, phi, alpha, tau_end, closure or hydrodynamics.NAVIER_STOKES))
+    if isinstance(stored, Exception):
+        raise stored
+    if stored is not None:
+        return stored, 0.0
 
     start = time.perf_counter()
     result = hydrodynamics.solve(N, phi, alpha, tau_end,
@@ -715,9 +740,17 @@ def main(argv=None):
                         default=stiff_limit.DEFAULT_TOLERANCE,
                         help="relative distance from the hard-disk limit judged "
                              "(default: %(default)g)")
+    parser.add_argument("--hydro", nargs="+", default=[], metavar="DIR",
+                        help="the 1D hydrodynamics as solved by python -m analysis.hydro_product"
+                             " (one folder per N): read instead of solved again")
     parser.add_argument("--no-regimes", action="store_true",
                         help="skip the regime classifier (reads each run's late dumps)")
     args = parser.parse_args(argv)
+    from analysis.hydro_product import missing_products
+    if missing_products(args.hydro):
+        parser.error(f"--hydro {missing_products(args.hydro)[0]}: no hydro.json there (allowed: "
+                     f"folders written by python -m analysis.hydro_product)")
+    use_hydro_products(args.hydro)
     sweep = SizeSweep(hydro=not args.no_hydro, classify=not args.no_regimes).compute(args.runs)
     summary = sweep.summary
     if args.stiff_limit_runs:

@@ -217,6 +217,29 @@ def test_figures_4_5_7_draw_both_closures_of_the_hydrodynamics(run_dir, monkeypa
     plt.close("all")
 
 
+def test_figures_4_5_7_draw_the_stored_hydrodynamics_without_solving(run_dir, tmp_path,
+                                                                      monkeypatch):
+    # the pipeline's hydrodynamics product (analysis/hydro_product.py) of the run's scene: both
+    # closures drawn from it, no solve in the figures' process
+    from analysis import hydro_product, hydrodynamics
+
+    settings = reading.read_settings(run_dir)
+    tau = round(float(reading.read_frames(run_dir)[-1].tau), 6)
+    hydro_product.write_product(int(settings["N"]), float(settings["phi"]),
+                                float(settings["alpha"]), tau, tmp_path / "hydro")
+
+    def no_solve(self, *args, **kwargs):
+        raise AssertionError("solved again")
+
+    monkeypatch.setattr(hydrodynamics.ShearHydrodynamics, "run", no_solve)
+    figures = run_figures.make_run_figures(run_dir, hydro=tmp_path / "hydro")
+    for name in HYDRO_FIGURES:
+        legend = _legend(figures[name])
+        for closure_name in (NAVIER_STOKES_NAME, RHEOLOGY_NAME):
+            assert any(label.startswith(closure_name) for label in legend), (name, legend)
+    plt.close("all")
+
+
 @pytest.mark.parametrize("failure", ["nan", "raise"])
 def test_a_closure_without_a_finite_solution_has_no_curve(run_dir, monkeypatch, capsys, failure):
     # the rheology's solve fails or is not finite: figs 4, 5, 7 keep the Navier–Stokes curve,

@@ -443,6 +443,47 @@ def test_rheology_entry_solves_the_scene_from_alpha_phi_N_alone():
     assert rheo["E_over_T_thermal_rheology"] > rheo["E_over_T_rheology"]   # dense = cold
 
 
+def test_hydro_entry_reads_the_stored_product_instead_of_solving(tmp_path, monkeypatch):
+    # the pipeline's hydrodynamics rule solved it (analysis/hydro_product.py): the sweep takes
+    # its entry as stored, and a closure stored as an error is NaN with that reason
+    from analysis import hydrodynamics
+
+    def no_solve(*args, **kwargs):
+        raise AssertionError("solved again")
+
+    monkeypatch.setattr(hydrodynamics, "solve", no_solve)
+    monkeypatch.setattr(sw, "STORED_HYDRO", {})
+    sw._hydro_solution.cache_clear()
+    result = {f"{k}_hydro": 0.5 for k in sw.HYDRO_QUANTITIES}
+    result.update({"dn_amplitude_hydro": None, "D_perp_hydro": 0.3, "hydro_model": "garzo-dufty",
+                   "hydro_grid_points": 16, "hydro_steps": 10, "t_e_hydro": -1.0,
+                   "tau_end_hydro": 300.5, "E_over_T_change_hydro": 1.0,
+                   "reduced_shear_rate_max_hydro": 0.2})
+    folder = tmp_path / "hydro" / "N200"
+    folder.mkdir(parents=True)
+    (folder / "hydro.json").write_text(json.dumps({
+        "N": 200, "phi": 0.4, "alpha": 0.85, "tau_end": 300.0,
+        "closures": {"navier-stokes": result, "rheology": {"error": "it left the numbers"}}}))
+    try:
+        sw.use_hydro_products([folder])
+        entry = sw.hydro_entry(200, 0.4, 0.85, 300.0)
+        assert entry["B_hydro"] == 0.5 and entry["hydro"]["grid_points"] == 16
+        assert math.isnan(entry["dn_amplitude_hydro"])     # null in the file: NaN
+        rheology = sw.hydro_entry(200, 0.4, 0.85, 300.0, "rheology")
+        assert math.isnan(rheology["B_rheology"])
+        assert rheology["rheology"]["note"] == "it left the numbers"
+    finally:
+        sw._hydro_solution.cache_clear()
+
+
+def test_the_sweep_refuses_a_hydro_folder_without_its_product(tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop:
+        sw.main(["--runs", str(tmp_path), "--hydro", str(tmp_path / "none"), "--out",
+                 str(tmp_path / "summary.json")])
+    assert stop.value.code == 2
+    assert f"--hydro {tmp_path / 'none'}: no hydro.json there" in capsys.readouterr().err
+
+
 def test_hydro_entry_is_byte_reproducible():
     # summary.json must be identical between two runs of the pipeline: the hydro entry holds
     # only numbers of the solution (it held the solver's wall time once)

@@ -60,13 +60,27 @@ def _is_finite(history) -> bool:
     return all(np.all(np.isfinite(a)) for a in (history.tau, history.T_bar, history.E, dn, dT, u))
 
 
-def hydro_histories(N, phi, alpha, tau_end) -> tuple:
-    """The solutions of both closures (hydrodynamics.CLOSURES) that solved to finite numbers;
-    a closure that did not is named on stderr and left out of the figures."""
+def stored_history(product, N, phi, alpha, closure):
+    """The solution of one closure in a hydrodynamics product folder (analysis/hydro_product.py),
+    or its error raised as ValueError: drawn as solved, not solved again."""
+    from analysis import hydro_product
+
+    error = hydro_product.read_product(product)["closures"][closure].get("error")
+    if error is not None:
+        raise ValueError(error)
+    return hydro_product.load_history(hydro_product.history_file(product, closure), N, phi,
+                                      alpha, closure)
+
+
+def hydro_histories(N, phi, alpha, tau_end, product=None) -> tuple:
+    """The solutions of both closures (hydrodynamics.CLOSURES) that solved to finite numbers,
+    solved to tau_end, or read from the hydrodynamics product folder `product`; a closure that
+    did not is named on stderr and left out of the figures."""
     histories = []
     for closure in hydrodynamics.CLOSURES:
         try:
-            history = hydro_history(N, phi, alpha, tau_end, closure)
+            history = (hydro_history(N, phi, alpha, tau_end, closure) if product is None
+                       else stored_history(product, N, phi, alpha, closure))
         except (ValueError, FloatingPointError) as error:
             print(f"figs 4, 5, 7: no {HYDRO_NAMES[closure]} curve ({error})", file=sys.stderr)
             continue
@@ -318,8 +332,9 @@ def plot_shear_growth(frames, phi, alpha, growth_tau_max=windows.GROWTH_TAU_MAX,
     return fig
 
 
-def make_run_figures(run_dir) -> dict:
-    """{name: matplotlib figure} of every per-run figure; a skipped figure maps to None."""
+def make_run_figures(run_dir, hydro=None) -> dict:
+    """{name: matplotlib figure} of every per-run figure; a skipped figure maps to None.
+    hydro: the scene's hydrodynamics product folder (else solved here, to the final τ)."""
     from analysis import reading
 
     settings = reading.read_settings(run_dir)
@@ -335,7 +350,8 @@ def make_run_figures(run_dir) -> dict:
     analysis, _ = load_or_analyse(run_dir)     # the numbers the figures draw, measured once
     N, phi, alpha = int(settings["N"]), float(settings["phi"]), float(settings["alpha"])
     final = frames[-1]
-    hydro = hydro_histories(N, phi, alpha, round(float(final.tau), 6))   # shared by figs 4, 5, 7
+    hydro = hydro_histories(N, phi, alpha, round(float(final.tau), 6),   # shared by figs 4, 5, 7
+                            product=hydro)
     figures = {
         "fig3_snapshot": plot_snapshot(final),
         "fig4_shear_profile": plot_shear_profile(final, N, phi, alpha, hydro=hydro),
@@ -354,10 +370,10 @@ def make_run_figures(run_dir) -> dict:
     return figures
 
 
-def write_run_figures(run_dir, out_dir) -> list[Path]:
+def write_run_figures(run_dir, out_dir, hydro=None) -> list[Path]:
     """Every per-run figure of one run folder into out_dir (PNG + PDF); returns the paths."""
     written = []
-    for name, fig in make_run_figures(run_dir).items():
+    for name, fig in make_run_figures(run_dir, hydro).items():
         if fig is None:
             continue
         written.extend(save_figure(fig, Path(out_dir) / name))
@@ -374,8 +390,15 @@ def main(argv=None):
                              "timeseries.csv, dumps/)")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="folder for the PNG and PDF files (created if missing)")
+    parser.add_argument("--hydro", metavar="DIR", default=None,
+                        help="the scene's 1D hydrodynamics as python -m analysis.hydro_product "
+                             "wrote it: drawn instead of solved again")
     args = parser.parse_args(argv)
-    for path in write_run_figures(args.run_dir, args.out):
+    from analysis.hydro_product import missing_products
+    if args.hydro is not None and missing_products([args.hydro]):
+        parser.error(f"--hydro {args.hydro}: no hydro.json there (allowed: a folder written by "
+                     f"python -m analysis.hydro_product)")
+    for path in write_run_figures(args.run_dir, args.out, args.hydro):
         print(path)
 
 

@@ -118,6 +118,16 @@ def all_run_dirs():
     return [run_dir(N, s, scene) for scene in SCENES for N in scene["N"] for s in SEEDS]
 
 
+def hydro_dir(scene, N):
+    """The 1D hydrodynamics product of one scene and N (rule hydrodynamics; read by the sweep
+    and the run figures, so neither solves it again): one layout, with or without `scenes:`."""
+    return f"{RESULTS}/hydro/{scene['id']}/N{N}"
+
+
+def all_hydro_dirs():
+    return [hydro_dir(scene, N) for scene in SCENES for N in scene["N"]]
+
+
 def scene_run_dirs(ident):
     """The run folders of scene `ident` (`scenes:`)."""
     scene = SCENE_BY_ID[ident]

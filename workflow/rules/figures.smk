@@ -35,6 +35,7 @@ rule run_figures:
     input:
         marker=f"{RESULTS}/runs/N{{N}}/seed{{seed}}/run.complete",
         analysis=f"{RESULTS}/runs/N{{N}}/seed{{seed}}/analysis.json",
+        hydro=lambda wc: hydro_dir(SCENES[0], wc.N),
         code=ANALYSIS_CODE,
         repair=repair_of(f"{RESULTS}/figures/runs/N{{N}}_seed{{seed}}"),
     output:
@@ -50,7 +51,8 @@ rule run_figures:
     params:
         run=lambda wc: run_dir(wc.N, wc.seed),
     shell:
-        "{PY} -m analysis.figures.run_figures {params.run:q} --out {output:q} > {log:q} 2>&1"
+        "{PY} -m analysis.figures.run_figures {params.run:q} --hydro {input.hydro:q}"
+        " --out {output:q} > {log:q} 2>&1"
 
 
 rule sweep_figures:
@@ -109,6 +111,7 @@ if MULTI_SCENE:
         input:
             marker=f"{RESULTS}/scenes/{{scene}}/runs/N{{N}}/seed{{seed}}/run.complete",
             analysis=f"{RESULTS}/scenes/{{scene}}/runs/N{{N}}/seed{{seed}}/analysis.json",
+            hydro=lambda wc: hydro_dir(SCENE_BY_ID[wc.scene], wc.N),
             code=ANALYSIS_CODE,
             repair=repair_of(f"{RESULTS}/scenes/{{scene}}/figures/runs/N{{N}}_seed{{seed}}"),
         output:

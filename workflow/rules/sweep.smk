@@ -5,10 +5,30 @@ localrules:
     sweep,
 
 
+rule hydrodynamics:
+    # needs no run: solved beside the simulations (analysis/hydro_product.py)
+    input:
+        code=ANALYSIS_CODE,
+    output:
+        directory(f"{RESULTS}/hydro/{{scene}}/N{{N}}"),
+    wildcard_constraints:
+        scene=r"phi[0-9.e+-]+_alpha[0-9.e+-]+",
+    log:
+        f"{RESULTS}/logs/hydro/{{scene}}_N{{N}}.log",
+    params:
+        phi=lambda wc: SCENE_BY_ID[wc.scene]["phi"],
+        alpha=lambda wc: SCENE_BY_ID[wc.scene]["alpha"],
+        tau_end=lambda wc: SCENE_BY_ID[wc.scene]["tau_end"],
+    shell:
+        "{PY} -m analysis.hydro_product --N {wildcards.N} --phi {params.phi}"
+        " --alpha {params.alpha} --tau-end {params.tau_end} --out {output:q} > {log:q} 2>&1"
+
+
 rule sweep:
     input:
         analyses=[f"{d}/analysis.json" for d in all_run_dirs()],
         markers=[f"{d}/run.complete" for d in all_run_dirs()],
+        hydro=all_hydro_dirs(),
         code=ANALYSIS_CODE,
         # the list of runs (an N or seed dropped from the config reruns the sweep)
         settings=settings_record("sweep", {"runs": all_run_dirs()}),
@@ -30,5 +50,6 @@ rule sweep:
         runs=all_run_dirs(),
         stiff_limit=stiff_limit_sweep_options(),
     shell:
-        "{PY} -m analysis.sweep --runs {params.runs:q} {params.stiff_limit} --out {output:q}"
+        "{PY} -m analysis.sweep --runs {params.runs:q} --hydro {input.hydro:q}"
+        " {params.stiff_limit} --out {output:q}"
         " > {log:q} 2>&1"
