@@ -1,6 +1,8 @@
 """What the pipeline costs beyond its runs (docs/performance.md §7).
 
     .venv/bin/python benchmarks/bench_pipeline.py [--configfile FILE] [--cores 2] [--json OUT]
+        [--label NAME]
+    .venv/bin/python benchmarks/bench_pipeline.py --compare BEFORE.json AFTER.json
 
 Runs the job of the config (the default job without --configfile) from empty, in a fresh
 temporary working directory (its own results folder and .snakemake/, this project's Snakefile,
@@ -14,7 +16,8 @@ the local profile), and prints:
   (wall - all jobs' seconds / cores);
 - the first analyse, sweep and run_figures job run again in-process with the viscosity rebuild
   and the hydrodynamics solve timed (their share of those jobs).
---json writes the numbers as JSON (the docs block is made from it, scripts/render_docs.py).
+--json writes the numbers as JSON; `--compare A.json B.json ...` prints several side by side
+(the before/after table of docs/performance.md §6b).
 """
 
 from __future__ import annotations
@@ -170,6 +173,27 @@ def render(result: dict) -> str:
     return "\n".join(lines)
 
 
+def compare(results: list[dict]) -> str:
+    """Markdown: the stages (seconds summed over jobs) and the efficiency of several
+    measurements (--json files) side by side, in their order."""
+    stages = list(dict.fromkeys(stage for r in results for stage in r["stages"]))
+    head = " | ".join(f"{r['label'] or r['date']} ({r['date']}, load {r['load_start']:.0f}-"
+                      f"{r['load_end']:.0f})" for r in results)
+    lines = [f"| stage: seconds summed over jobs (jobs) | {head} |",
+             "| --- |" + " --- |" * len(results)]
+    for stage in stages:
+        cells = []
+        for r in results:
+            seconds, count = r["stages"].get(stage, (0.0, 0))
+            cells.append(f"{seconds:.1f}" + (f" ({count})" if count else ""))
+        lines.append(f"| {stage} | " + " | ".join(cells) + " |")
+    for name, key, fmt in (("snakemake wall s", "wall", ".1f"), ("jobs", "jobs", "d"),
+                           ("the runs' own wall s", "run_seconds", ".1f"),
+                           ("**efficiency** (wall / (runs / cores))", "efficiency", ".2f")):
+        lines.append(f"| {name} | " + " | ".join(format(r[key], fmt) for r in results) + " |")
+    return "\n".join(lines)
+
+
 def pipeline(configfile: Path | None, cores: int, keep: Path | None = None) -> dict:
     """Run the job from empty in a temporary working directory; its timings (stage_table)."""
     workdir = Path(tempfile.mkdtemp(prefix="bench_pipeline_")) if keep is None else keep
@@ -201,6 +225,9 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["--replay"]:
         replay_child(argv[1], argv[2:])
+        return 0
+    if argv[:1] == ["--compare"]:     # --compare A.json B.json ...: the table of several
+        print(compare([json.loads(Path(p).read_text()) for p in argv[1:]]))
         return 0
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--configfile", type=Path, default=None,

@@ -50,3 +50,16 @@ def test_bad_options_are_refused_in_one_line(tmp_path, capsys):
     assert "--cores must be >= 1, got 0" in capsys.readouterr().err
     assert bp.main(["--configfile", str(tmp_path / "none.yaml")]) == 2
     assert "no such file" in capsys.readouterr().err
+
+
+def test_measurements_compare_side_by_side(tmp_path):
+    plant_metadata(tmp_path, [("simulate", 0.0, 4.0, 1), ("sweep", 4.0, 9.0, 1)])
+    first = bp.stage_table(bp.job_records(tmp_path), 10.0, 2, 3.0, {})
+    second = {**first, "stages": {**first["stages"], "hydrodynamics": [1.0, 3]},
+              "efficiency": 1.25}
+    for label, result in (("before", first), ("after", second)):
+        result.update(label=label, date="today", load_start=1.0, load_end=2.0)
+    table = bp.compare([first, second]).splitlines()
+    assert "before (today, load 1-2) | after (today, load 1-2)" in table[0]
+    assert "| hydrodynamics | 0.0 | 1.0 (3) |" in table
+    assert table[-1] == "| **efficiency** (wall / (runs / cores)) | 5.00 | 1.25 |"
