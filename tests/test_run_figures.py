@@ -351,3 +351,12 @@ def test_fig6_draws_the_rheology_beside_navier_stokes_where_the_summary_has_it(r
         np.testing.assert_allclose(rheology[0].get_ydata(), np.array(B_rheology) * N**3)
     assert text_overlaps(fig) == []
     plt.close(fig)
+
+
+def test_a_hydro_folder_without_its_product_is_refused_in_one_line(tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop:
+        run_figures.main([str(tmp_path), "--out", str(tmp_path / "figs"), "--hydro",
+                          str(tmp_path / "none")])
+    assert stop.value.code == 2
+    assert f"--hydro {tmp_path / 'none'}: no hydro.json there" in capsys.readouterr().err
+    assert not (tmp_path / "figs").exists()
