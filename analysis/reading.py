@@ -24,14 +24,16 @@ costs ~1.5–3 ms more per 400-disk frame (MDAnalysis alone: ~6 ms CPU).
 from __future__ import annotations
 
 import csv
+import gzip
 import warnings
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from physics.contracts import (FRAME_COLUMNS, TIMESERIES_COLUMNS, dump_name, positions_in_box,
-                               read_json)
+from physics.contracts import (DEFAULT_DUMP_FORMAT, FRAME_COLUMNS, TIMESERIES_COLUMNS, dump_name,
+                               open_dump, positions_in_box, read_json)
 
 # Column contracts (ARCHITECTURE.md, physics/contracts.py). Extra columns are kept; missing ones
 # are an error.
@@ -247,7 +249,8 @@ def _dump_problems(run_dir, settings, tau_reached) -> list[str]:
         problems.append(str(error))
         rows = read_frame_table(run_dir, skip_torn=True)
     listed = {row["file"] for row in rows}
-    missing = [x for x in targets if dump_name(x) not in listed]
+    dump_format = settings.get("dump_format", DEFAULT_DUMP_FORMAT)   # older runs: text
+    missing = [x for x in targets if dump_name(x, dump_format) not in listed]
     if missing:
         problems.append(f"{frames_csv}: no row for the dumps at tau = "
                         f"{', '.join(f'{x:g}' for x in missing)} (run.json dump_tau)")
@@ -264,10 +267,14 @@ def check_dump_complete(path, header) -> None:
     """A RunFolderError unless the dump holds its header's atom count in whole lines (a dump
     cut by a full disk or a kill, or a file another process wrote into)."""
     n_lines, tail = 0, b""
-    with open(path, "rb") as f:
-        while block := f.read(1 << 20):
-            n_lines += block.count(b"\n")
-            tail = (tail + block)[-4096:]
+    try:
+        with open_dump(path, "rb") as f:
+            while block := f.read(1 << 20):
+                n_lines += block.count(b"\n")
+                tail = (tail + block)[-4096:]
+    except (EOFError, gzip.BadGzipFile, zlib.error) as error:   # a .gz cut or overwritten
+        raise RunFolderError(f"{path}: incomplete dump: its compressed stream is broken "
+                             f"({error}; truncated by a kill or a full disk?)") from None
     whole = tail.endswith(b"\n")
     last_line = tail.rstrip(b"\n").rsplit(b"\n", 1)[-1]
     atoms = max(n_lines - DUMP_HEADER_LINES, 0)
@@ -318,8 +325,12 @@ def _read_dump_header(path) -> dict:
     MDAnalysis' LAMMPSDUMP reader needs the plain 9-line header (no ``dump_modify time/units``
     sections), so that layout is required here with a clear message.
     """
-    with open(path, errors="replace") as f:
-        lines = [f.readline() for _ in range(DUMP_HEADER_LINES)]
+    try:
+        with open_dump(path, "rt", errors="replace") as f:
+            lines = [f.readline() for _ in range(DUMP_HEADER_LINES)]
+    except (EOFError, gzip.BadGzipFile, zlib.error) as error:
+        raise RunFolderError(f"{path}: incomplete dump: its compressed stream ends inside "
+                             f"the header ({error})") from None
     layout = ("ITEM: TIMESTEP", None, "ITEM: NUMBER OF ATOMS", None, "ITEM: BOX BOUNDS", None,
               None, None, "ITEM: ATOMS")
     if not lines[-1].endswith("\n"):

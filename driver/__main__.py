@@ -22,6 +22,7 @@ from driver.checkpoint import CHECKPOINT_MINUTES
 from driver.lammps_paths import LammpsPathError, check_lammps_path
 from driver.plugin import PLUGIN_CHANGED
 from driver.settings import DEFAULT_DUMP_TAU, DEFAULT_PRESET, RunSettings
+from physics.contracts import DUMP_FORMATS
 
 # command-line flag -> RunSettings field (every field is settable)
 _FLAG_NAMES = {f.name: "--" + f.name.replace("_", "-") for f in fields(RunSettings)}
@@ -43,6 +44,8 @@ _HELP = {
     "E_end": "stop once the real kinetic energy per particle is below this, in T0",
     "dump_tau": "collisions per particle at which the particles are dumped (dumps/); "
                 "--dump-tau with no value: no dumps",
+    "dump_format": "format of the dumps: text, or gz (the same text gzip-compressed, ~3x "
+                   "smaller, for large N)",
     "chunk_tau": "collisions per particle between velocity rescalings (and the late spacing "
                  "of timeseries.csv records)",
     "record_tau_first": "collisions per particle of the first record of timeseries.csv; "
@@ -119,6 +122,9 @@ def _add_settings(run) -> None:
                              help=_help(f.name, default))
         elif f.name == "accuracy":      # a number or a preset name, resolved in main()
             run.add_argument(flag, default=None, metavar="TARGET", help=_help(f.name, None))
+        elif f.name == "dump_format":
+            run.add_argument(flag, choices=tuple(DUMP_FORMATS), default=default,
+                             help=_help(f.name, default))
         elif f.name == "rescale":
             run.add_argument(flag, choices=("omega", "energy", "none"), default=default,
                              help=_help(f.name, default))

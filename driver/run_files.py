@@ -22,7 +22,7 @@ from driver.run_lock import LOCK_FILE
 from driver.settings import RunSettings
 # the tables' columns and the dump names are contracts with the analysis and the tests
 from physics.contracts import (DUMP_ATOM_COLUMNS, DUMP_GLOB, FRAME_COLUMNS, TIMESERIES_COLUMNS,
-                               dump_name)
+                               dump_name, open_dump)
 
 
 # what the driver writes into a run folder first (the lock) and what a run leaves behind
@@ -140,12 +140,12 @@ class RunFiles:
         s = self.settings
         # the velocities as rescaled at that chunk end, with the λ they were rescaled to
         v = v * math.exp(-values["log_lambda"])
-        name = dump_name(target_tau)
+        name = dump_name(target_tau, s.dump_format)
         path = self.out / "dumps" / name
         tmp = path.with_name(name + ".tmp")
         L = _g(s.box_length)
         ids = np.arange(1, s.N + 1)
-        with open(tmp, "w") as f:
+        with open_dump(tmp, "wt") as f:
             f.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{s.N}\n"
                     f"ITEM: BOX BOUNDS pp pp pp\n0 {L}\n0 {L}\n-0.5 0.5\n"
                     f"ITEM: ATOMS {' '.join(DUMP_ATOM_COLUMNS)}\n")

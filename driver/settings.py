@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, fields
 from driver import trade_table
 from driver.initial_state import check_packing, max_packing_fraction
 from driver.rescaling import RESCALE_RULES
+from physics.contracts import DEFAULT_DUMP_FORMAT, DUMP_FORMATS
 from physics.gas import box_length, collision_frequency
 from physics.units import DIAMETER, T0
 
@@ -67,6 +68,7 @@ class RunSettings:
     E_end: float | None = None        # ... or once the real energy per particle is below this
     dump_tau: tuple | None = None     # dump the particles at these τ (None: DEFAULT_DUMP_TAU
                                       # up to tau_end)
+    dump_format: str = DEFAULT_DUMP_FORMAT   # "text" or "gz" (physics.contracts.DUMP_FORMATS)
     chunk_tau: float = 0.25           # Δτ between rescalings (and the late record spacing)
     record_tau_first: float = 0.01    # first record after τ = 0; then log spaced ...
     records_per_decade: int = 10      # ... until the spacing reaches chunk_tau
@@ -238,6 +240,9 @@ def _validate(s: RunSettings) -> None:
     if not (_is_int(s.records_per_decade) and 1 <= s.records_per_decade <= 1000):
         raise ValueError(f"records_per_decade must be an integer in [1, 1000], "
                          f"got {s.records_per_decade!r}")
+    if s.dump_format not in DUMP_FORMATS:
+        raise ValueError(f"dump_format must be one of {sorted(DUMP_FORMATS)} (gz: the same "
+                         f"text, compressed, for large N), got {s.dump_format!r}")
     if s.rescale not in RESCALE_RULES:
         raise ValueError(f"rescale must be one of {RESCALE_RULES}, got {s.rescale!r}")
     if not (_is_real(s.smoothing_tau) and s.smoothing_tau > 0.0):

@@ -3,7 +3,8 @@ tests, each typed once here (formats: ARCHITECTURE.md):
 
     TIMESERIES_COLUMNS, FRAME_COLUMNS   the columns of timeseries.csv and dumps/frames.csv
     DUMP_ATOM_COLUMNS                   the per-atom columns of a dump
-    dump_name(tau), dump_tau(name)      a dump's file name from its target τ, and back
+    dump_name(tau, fmt), dump_tau(name) a dump's file name from its target τ, and back
+    DUMP_FORMATS, open_dump(path, mode) the dump formats (text, gz) and a reader/writer of either
     finite_or_none, number, json_ready  JSON numbers: NaN and ±inf are null, null reads as NaN
     encode_json, read_json              the text of run.json, state.json, analysis.json,
                                         summary.json, and the reader of a JSON object
@@ -34,13 +35,20 @@ TIMESERIES_COLUMNS = ("step", "t_sim", "t", "tau", "omega", "E", "lambda", "kapp
 FRAME_COLUMNS = ("file", "step", "tau", "t", "lambda", "E")
 DUMP_ATOM_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz")   # a dump's ITEM: ATOMS line
 
-# dumps/tau_<target τ, 8 wide, 2 decimals>.dump; the realised τ is in frames.csv
-DUMP_GLOB = "tau_*.dump"
-_DUMP_NAME = re.compile(r"tau_(\d+\.\d\d)\.dump")
+# dumps/tau_<target τ, 8 wide, 2 decimals>.dump[.gz]; the realised τ is in frames.csv. The
+# run setting dump_format picks the suffix: the same text, gzip-compressed for large N (a
+# %.17g text frame is ~90 bytes per disk; MDAnalysis reads .gz dumps itself).
+DUMP_FORMATS = {"text": ".dump", "gz": ".dump.gz"}
+DEFAULT_DUMP_FORMAT = "text"
+DUMP_GLOB = "tau_*.dump*"            # either format (and a torn .tmp a kill left)
+_DUMP_NAME = re.compile(r"tau_(\d+\.\d\d)\.dump(\.gz)?")
 
 
-def dump_name(tau: float) -> str:
-    return f"tau_{tau:08.2f}.dump"
+def dump_name(tau: float, dump_format: str = DEFAULT_DUMP_FORMAT) -> str:
+    if dump_format not in DUMP_FORMATS:
+        raise ValueError(f"dump_format must be one of {sorted(DUMP_FORMATS)}, "
+                         f"got {dump_format!r}")
+    return f"tau_{tau:08.2f}{DUMP_FORMATS[dump_format]}"
 
 
 def dump_tau(name) -> float:
@@ -48,8 +56,22 @@ def dump_tau(name) -> float:
     match = _DUMP_NAME.fullmatch(Path(name).name)
     if not match:
         raise ValueError(f"dump file {name!r} is not named tau_<tau 8 wide, 2 decimals>.dump "
-                         f"(e.g. {dump_name(4.0)})")
+                         f"or .dump.gz (e.g. {dump_name(4.0)})")
     return float(match.group(1))
+
+
+def open_dump(path, mode="rb", errors=None):
+    """A dump file opened by its suffix: gzip for .gz (written with mtime 0 and level 1, so the
+    same frame gives the same bytes, at ~4x the speed of the default level), plain otherwise."""
+    path = Path(path)
+    if not path.name.removesuffix(".tmp").endswith(".gz"):
+        return open(path, mode, errors=errors) if "t" in mode else open(path, mode)
+    import gzip
+    import io
+
+    raw = gzip.GzipFile(filename=str(path), mode=mode.replace("t", "").replace("b", "") + "b",
+                        compresslevel=1, mtime=0)
+    return io.TextIOWrapper(raw, errors=errors) if "t" in mode else raw
 
 
 # ----------------------------------------------------------------------------- JSON numbers

@@ -168,6 +168,9 @@ def test_schema_ranges_are_the_drivers():
     preset = props["presets"]["patternProperties"]["^(fast|balanced|precise)$"]["properties"]
     assert preset["kappa"]["maximum"] == MAX_KAPPA
     assert preset["steps_per_contact"]["minimum"] == MIN_STEPS_PER_CONTACT
+    from physics.contracts import DEFAULT_DUMP_FORMAT, DUMP_FORMATS
+    assert set(props["dump_format"]["enum"]) == set(DUMP_FORMATS)
+    assert props["dump_format"]["default"] == DEFAULT_DUMP_FORMAT
 
 
 def test_the_smallest_N_is_the_analysis_minimum():

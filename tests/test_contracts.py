@@ -28,6 +28,23 @@ def test_dump_name_is_the_drivers_format():
     assert dump_name(4.0) == "tau_00004.00.dump" and dump_name(1234.5) == "tau_01234.50.dump"
 
 
+def test_gz_dumps_are_named_and_read_back_by_their_suffix(tmp_path):
+    name = dump_name(12.5, "gz")
+    assert name == "tau_00012.50.dump.gz" and dump_tau(name) == 12.5
+    with pytest.raises(ValueError, match=r"dump_format must be one of \['gz', 'text'\]"):
+        dump_name(1.0, "bz2")
+    text = "ITEM: TIMESTEP\n7\n"
+    for fmt in contracts.DUMP_FORMATS:
+        path = tmp_path / dump_name(1.0, fmt)
+        with contracts.open_dump(path.with_name(path.name + ".tmp"), "wt") as f:   # as written
+            f.write(text)
+        path.with_name(path.name + ".tmp").rename(path)
+        with contracts.open_dump(path, "rt") as f:
+            assert f.read() == text
+    gz = (tmp_path / dump_name(1.0, "gz")).read_bytes()
+    assert gz[:2] == b"\x1f\x8b" and gz[4:8] == b"\0\0\0\0"   # gzip, mtime 0: same bytes
+
+
 @pytest.mark.parametrize("name", ["tau_4.dump", "frames.csv", "tau_00004.00.dump.tmp", ""])
 def test_dump_tau_refuses_other_names(name):
     with pytest.raises(ValueError, match="is not named tau_"):

@@ -35,6 +35,7 @@ def test_defaults_are_valid_and_derived_values_follow_their_definitions():
     ({"smoothing_tau": 0.0}, "smoothing_tau"), ({"checkpoint_every": 0}, "checkpoint_every"),
     ({"skin": 0.0}, "skin"), ({"phi": 0.76}, r"phi must be in \(0, 0.75\]"),
     ({"dump_tau": (1.0, 2.0, 1.0)}, "distinct"),
+    ({"dump_format": "xtc"}, r"dump_format must be one of \['gz', 'text'\]"),
 ])
 def test_bad_settings_are_refused_naming_the_parameter(change, name):
     with pytest.raises(ValueError, match=name):

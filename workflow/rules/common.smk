@@ -32,6 +32,7 @@ BOOTSTRAP = str(ROOT / "scripts" / "bootstrap.sh")
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 from workflow import plan_checks  # noqa: E402  (the package workflow/, not snakemake's object)
+from physics.contracts import DEFAULT_DUMP_FORMAT  # noqa: E402
 
 
 def project_python():
@@ -418,6 +419,9 @@ def driver_settings(accuracy_settings=None, scene=None):
     ]
     if config.get("chunk_tau") is not None:
         args.append(f"--chunk-tau {config['chunk_tau']}")
+    # the driver's default is not passed, so the plans (and settings records) of text runs stay
+    if config.get("dump_format", DEFAULT_DUMP_FORMAT) != DEFAULT_DUMP_FORMAT:
+        args.append(f"--dump-format {config['dump_format']}")
     return " ".join(args)
 
 

@@ -173,6 +173,11 @@ properties:
     uniqueItems: true
     items: {type: number, exclusiveMinimum: 0}
     description: Values of tau at which particle snapshots are dumped (each in (0, tau_end]).
+  dump_format:
+    type: string
+    enum: [text, gz]
+    default: text
+    description: Format of the dumps, text or gz (the same text gzip-compressed, for large N; physics/contracts.py DUMP_FORMATS).
   chunk_tau:
     type: [number, "null"]
     exclusiveMinimum: 0
