@@ -74,6 +74,10 @@ from physics.contracts import MASS, positions_in_box
 
 WINDOW_TAU = 10.0      # collisions per particle per dump: ~1e4 steps, ~0.3 s at N = 400
 SAMPLE_TAU = 0.1       # kinetic samples and velocity rescaling every Δτ
+# Above this N the group is skipped: its rebuild runs each late dump WINDOW_TAU on in one
+# LAMMPS process of the analysis job (not the run's ranks), ~0.3 s × N/400 a dump: ~15 s a dump
+# at 2·10⁴, ~2 min at 10⁵, ~20 min at 10⁶, more than the whole large scene's run costs.
+N_MAX = 20000
 FLOW_HARMONICS = 3     # u(s) fitted on k0 … 3k0 (the hydro profile's harmonics beyond are < 1%)
 STEEP_FRACTION = 0.5   # per-strip ratios are summarised over strips with |γ̇| > this × max
 REQUIRED_SETTINGS = ("alpha", "contact_time", "dt", "diameter", "L", "N")

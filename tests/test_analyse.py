@@ -152,6 +152,19 @@ def test_viscosity_group_entries_from_a_lammps_gas():
         analyse._viscosity(None, settings, frames, 400, 0.4, 1.0, 200.0, 0.0, decay)
 
 
+def test_viscosity_is_skipped_above_its_N_with_the_reason(monkeypatch):
+    from analysis import viscosity
+
+    def rebuilt(*args, **kwargs):
+        raise AssertionError("the LAMMPS rebuild ran above N_MAX")
+
+    monkeypatch.setattr(viscosity.ShearViscosity, "compute", rebuilt)
+    N = viscosity.N_MAX + 1
+    with pytest.raises(ValueError, match=rf"N = {N} > {viscosity.N_MAX} \(analysis/viscosity"
+                                         rf".py N_MAX\).*s a dump here"):
+        analyse._viscosity(None, {}, [], N, 0.4, 0.85, 200.0, 2.0)
+
+
 def test_negative_viscosity_window_is_refused(synthetic_run, capsys):
     with pytest.raises(ValueError, match="viscosity_window_tau"):
         analyse.analyse_run(synthetic_run.path, viscosity_window_tau=-1.0)
