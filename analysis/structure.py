@@ -51,6 +51,11 @@ CLUSTER_Z = 3.0             # Poisson standard deviations above the mean for a d
 # FFTW_MEASURE's plan of a 178² or 561² grid costs more than all the frames of a run save:
 # numpy.fft here (benchmarks/bench_fft.py, docs/performance.md §7).
 S_K_BACKEND = "numpy"
+# Below this many terms (disks × modes) n_k is the exact particle sum, above it the counts
+# grid: the direct sum costs ~7e-8 s a term, the grid ~4e-4 s a frame at N <= 400 (binning and
+# a >= 56² transform), so they cross near 6e3 terms (benchmarks/bench_analysis_scaling.py
+# --crossover): S(k) of 100 disks (1.4e3 terms) is direct, of 400 (2.2e4) gridded.
+DIRECT_SUM_MAX_TERMS = 5000
 DISK_AREA = unit_ball_volume(2) * 0.25   # π(σ/2)², σ = 1
 
 
@@ -110,10 +115,17 @@ def _n_max(L, k_max):
     return n_max
 
 
-def density_modes(positions, L, modes, backend=S_K_BACKEND) -> np.ndarray:
-    """(M,) n_k = Σ_j e^{−ik·r_j} for integer mode numbers (M, 2), from the gridded counts."""
+def density_modes(positions, L, modes, backend=S_K_BACKEND, method="auto") -> np.ndarray:
+    """(M,) n_k = Σ_j e^{−ik·r_j} for integer mode numbers (M, 2): method "direct" (the exact
+    sum), "grid" (from the gridded counts, the bias of the module docstring) or "auto" (direct
+    up to DIRECT_SUM_MAX_TERMS disks × modes, where it is the cheaper)."""
     positions, L = _positions_and_box(positions, L)
     modes = np.atleast_2d(np.asarray(modes))
+    if method not in ("auto", "direct", "grid"):
+        raise ValueError(f"method must be auto, direct or grid, got {method!r}")
+    if method == "direct" or (method == "auto"
+                              and len(positions) * len(modes) <= DIRECT_SUM_MAX_TERMS):
+        return fourier.particle_modes(positions, np.ones(len(positions)), L, modes)
     n_grid = counts_grid_side(L, modes)
     counts = CoarseGrainedFields(n_grid).compute(positions, np.zeros_like(positions), L).counts
     fft = fourier.grid_fft(n_grid, 1, backend).compute(counts.astype(np.float64))
@@ -134,11 +146,12 @@ def shell_modes(L, k_max=DEFAULT_K_MAX):
     return modes[keep], shell_of_mode[keep]
 
 
-def structure_factor(positions, L, k_max=DEFAULT_K_MAX, backend=S_K_BACKEND) -> StructureFactor:
-    """S(k) of one frame in shells of |n| up to k_max (module docstring)."""
+def structure_factor(positions, L, k_max=DEFAULT_K_MAX, backend=S_K_BACKEND,
+                     method="auto") -> StructureFactor:
+    """S(k) of one frame in shells of |n| up to k_max (module docstring; method: density_modes)."""
     positions, L = _positions_and_box(positions, L)
     modes, shell_of_mode = shell_modes(L, k_max)
-    power = np.abs(density_modes(positions, L, modes, backend)) ** 2 / len(positions)
+    power = np.abs(density_modes(positions, L, modes, backend, method)) ** 2 / len(positions)
     shells, index, M = np.unique(shell_of_mode, return_inverse=True, return_counts=True)
     S = np.bincount(index, weights=power) / M
     k = 2.0 * np.pi * np.sqrt(shells) / L

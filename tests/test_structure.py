@@ -20,11 +20,32 @@ def test_gridded_density_modes_match_the_particle_sums():
     state = planted_clusters()
     modes = fourier.mode_numbers(4)
     exact = fourier.particle_modes(state.positions, np.ones(len(state.positions)), state.L, modes)
-    gridded = structure.density_modes(state.positions, state.L, modes)
+    gridded = structure.density_modes(state.positions, state.L, modes, method="grid")
     k = np.linalg.norm(fourier.wavevectors(modes, state.L), axis=1)
     h = state.L / structure.counts_grid_side(state.L, modes)
     bound = np.abs(exact) * (k * h) ** 2 / 12 + 5 * np.sqrt(len(state.positions)) * k * h / 12 ** 0.5
     assert np.all(np.abs(gridded - exact) < bound)
+
+
+def test_density_modes_are_direct_sums_below_the_crossover_and_gridded_above(monkeypatch):
+    state = planted_clusters()
+    x, L = state.positions, state.L
+    more = fourier.mode_numbers(4)                    # 40 modes x 1296 disks: above
+    few = more[:3]                                    # 3 modes x 1296 disks: below
+    assert len(x) * len(few) <= structure.DIRECT_SUM_MAX_TERMS < len(x) * len(more)
+    exact = fourier.particle_modes(x, np.ones(len(x)), L, few)
+    np.testing.assert_array_equal(structure.density_modes(x, L, few), exact)
+    assert_allclose(structure.density_modes(x, L, more),
+                    structure.density_modes(x, L, more, method="grid"), rtol=0, atol=0)
+    # S(k) by either method, shell by shell, within the gridded test's bound carried to
+    # |n_k|²/N: the window 2(kh)²/12 of S, and 5x the noise 2 S^½ kh/√12 per mode over √M
+    direct = structure.structure_factor(x, L, method="direct")
+    grid = structure.structure_factor(x, L, method="grid")
+    kh = direct.k * L / structure.counts_grid_side(L, structure.shell_modes(L)[0])
+    bound = direct.S * kh ** 2 / 6 + 10 * np.sqrt(direct.S) * kh / np.sqrt(12 * direct.n_modes)
+    assert np.all(np.abs(grid.S - direct.S) < bound)
+    with pytest.raises(ValueError, match="method must be auto, direct or grid"):
+        structure.density_modes(x, L, few, method="fast")
 
 
 def test_structure_factor_plans_no_fftw_and_either_backend_agrees(monkeypatch):
