@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import tempfile
 import time
@@ -87,17 +88,17 @@ def groups_of(frame) -> dict:
 
 
 def measure(fn, repeat) -> dict:
-    """CPU seconds (best of repeat) and the peak of the allocations of one call (MB)."""
-    tracemalloc.start()
-    t0 = time.process_time()
-    fn()
-    seconds = time.process_time() - t0
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
-    for _ in range(repeat - 1):
+    """CPU seconds (best of repeat) and the peak of the allocations of one more call (MB),
+    apart: tracemalloc slows Python's own allocations (MDAnalysis' parser ~20x)."""
+    seconds = math.inf
+    for _ in range(repeat):
         t0 = time.process_time()
         fn()
         seconds = min(seconds, time.process_time() - t0)
+    tracemalloc.start()
+    fn()
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
     return {"seconds": seconds, "peak_MB": peak / 1e6}
 
 
@@ -112,10 +113,9 @@ def scaling(sizes, repeat) -> list[dict]:
             dump = next(Path(tmp, "dumps").glob("*.gz"))
             row = {"N": N, "L": float(box_length(N, PHI)), "dump_MB": dump.stat().st_size / 1e6,
                    "groups": {"write gz dump (driver)": {"seconds": write, "peak_MB": None}}}
-            frames = [next(trajectory.iter_frames(tmp))]     # MDAnalysis imported before
+            frame = next(trajectory.iter_frames(tmp))     # MDAnalysis imported before
             row["groups"]["read (trajectory, gz)"] = measure(
-                lambda: frames.append(next(trajectory.iter_frames(tmp))), 1)
-            frame = frames[-1]
+                lambda: next(trajectory.iter_frames(tmp)), 1)
             for name, fn in groups_of(frame).items():
                 row["groups"][name] = measure(fn, reps) if fn else {
                     "seconds": None, "peak_MB": None,

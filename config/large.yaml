@@ -13,7 +13,7 @@ preset: fast                      # the cheapest preset (2% on the rates): the l
                                   # power laws over decades, not per-cent numbers
 tau_end: 400
 dump_tau: [1, 2, 5, 10, 20, 50, 100, 150, 200, 300, 400]
-dump_format: gz                   # ~90 bytes per disk as text; gz is ~1/2.5 of it
+dump_format: gz                   # the same text, gzip-compressed (docs/large-systems.md)
 chunk_tau: null
 tau_fit_min: 50                   # the coarsening window: xi, ell grow from tau ~ 50 at this N
 ranks: 2                          # two ranks pay off from N ~ 4000

@@ -268,6 +268,17 @@ def test_the_simulate_rule_passes_the_rank_count_to_the_driver(tmp_path):
                      result.stdout), result.stdout[-3000:]
 
 
+@pytest.mark.parametrize("name, N, ranks", [("large", 100000, 2), ("large-1e6", 1000000, 64)])
+def test_the_large_scenes_plan_one_gz_run_on_their_ranks(tmp_path, name, N, ranks):
+    # the plan only (snakemake -n): the run itself is ~20 min on two cores
+    result = snakemake(tmp_path, "-n", "-p", "--configfile", str(ROOT / "config" / f"{name}.yaml"))
+    assert result.returncode == 0, result.stderr[-3000:]
+    counts = job_counts(result.stdout)
+    assert counts["simulate"] == counts["analyse"] == 1 and "stiff_limit_run" not in counts
+    assert re.search(rf" -n {ranks} env PYTHONPATH={WORD} {WORD} -m driver run .*--ranks {ranks} "
+                     rf".*--N {N} .*--dump-format gz", result.stdout), result.stdout[-3000:]
+
+
 # ---------------------------------------------------------------- end to end
 
 def test_test_config_end_to_end_then_nothing_to_do_and_resume(tmp_path):
