@@ -52,10 +52,10 @@ CLUSTER_Z = 3.0             # Poisson standard deviations above the mean for a d
 # numpy.fft here (benchmarks/bench_fft.py, docs/performance.md §7).
 S_K_BACKEND = "numpy"
 # Below this many terms (disks × modes) n_k is the exact particle sum, above it the counts
-# grid: the direct sum costs ~7e-8 s a term, the grid ~4e-4 s a frame at N <= 400 (binning and
-# a >= 56² transform), so they cross near 6e3 terms (benchmarks/bench_analysis_scaling.py
-# --crossover): S(k) of 100 disks (1.4e3 terms) is direct, of 400 (2.2e4) gridded.
-DIRECT_SUM_MAX_TERMS = 5000
+# grid: the grid costs ~4e-4–9e-4 s a frame at N <= 400 (binning and a >= 56² transform), the
+# direct sum less up to 1.4e3 terms (S(k) of 100 disks) and, in 2 of 3 timings, more from
+# 4.8e3 (200 disks; benchmarks/bench_analysis_scaling.py --crossover, docs/large-systems.md).
+DIRECT_SUM_MAX_TERMS = 2000
 DISK_AREA = unit_ball_volume(2) * 0.25   # π(σ/2)², σ = 1
 
 

@@ -87,6 +87,16 @@ def groups_of(frame) -> dict:
     }
 
 
+def measure_read(folder) -> tuple:
+    """The first frame of a run folder and the read's CPU seconds. Its memory is not measured:
+    tracemalloc would slow MDAnalysis' Python parser ~20x (minutes a 10⁶-disk frame), and this
+    process's peak RSS is set by writing the dump before."""
+    t0 = time.process_time()
+    frame = next(trajectory.iter_frames(folder))
+    return frame, {"seconds": time.process_time() - t0, "peak_MB": None,
+                   "note": "memory not measured"}
+
+
 def measure(fn, repeat) -> dict:
     """CPU seconds (best of repeat) and the peak of the allocations of one more call (MB),
     apart: tracemalloc slows Python's own allocations (MDAnalysis' parser ~20x)."""
@@ -113,9 +123,7 @@ def scaling(sizes, repeat) -> list[dict]:
             dump = next(Path(tmp, "dumps").glob("*.gz"))
             row = {"N": N, "L": float(box_length(N, PHI)), "dump_MB": dump.stat().st_size / 1e6,
                    "groups": {"write gz dump (driver)": {"seconds": write, "peak_MB": None}}}
-            frame = next(trajectory.iter_frames(tmp))     # MDAnalysis imported before
-            row["groups"]["read (trajectory, gz)"] = measure(
-                lambda: next(trajectory.iter_frames(tmp)), 1)
+            frame, row["groups"]["read (trajectory, gz)"] = measure_read(tmp)
             for name, fn in groups_of(frame).items():
                 row["groups"][name] = measure(fn, reps) if fn else {
                     "seconds": None, "peak_MB": None,
@@ -160,6 +168,12 @@ def crossover(repeat) -> list[dict]:
     return rows
 
 
+def _warm_up() -> str:
+    folder = tempfile.mkdtemp(prefix="bench_analysis_warm_")
+    synthetic_run(folder, 100)
+    return folder
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--N", type=int, nargs="+", default=list(SIZES))
@@ -170,6 +184,7 @@ def main(argv=None):
     if any(n < 2 for n in args.N) or args.repeat < 1:
         parser.error("--N must be >= 2 disks and --repeat >= 1")
     fourier.check_backend(None)
+    next(trajectory.iter_frames(_warm_up()))   # MDAnalysis imported, its first use paid
     data = {"phi": PHI, "alpha": ALPHA, "load_average": os.getloadavg()[0],
             "scaling": scaling(args.N, args.repeat)}
     if args.crossover:

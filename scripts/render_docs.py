@@ -147,13 +147,108 @@ class Source:
     extract: str
     blocks: tuple[Block, ...]
     figures: dict
+    summary_of: Callable[[Path, dict], dict] | None = None   # (RESULTS, summary.json) ->
+    #                                     what the blocks show; None: the sweep's (extract())
 
 
 FIG6 = ("fig6_sweep.png", "Figure 6 of the default job: E(t) tails of every N, B·N³ against N "
         "with the theory's slope 3, and the early shear-mode growth rates")
 FIG4 = ("fig4_shear_profile.png", "Figure 4 of the default job (N = 400, seed 1): the flow of "
         "every disk across the shear, the fitted A cos(k0 s + θ), against A0")
+def large_summary(results: Path, summary: dict) -> dict:
+    """The large scene's numbers (docs/large-systems.md): its coarsening exponents with their
+    predictions, the regime of every dump, and the analysis cost per frame against N
+    (RESULTS/benchmarks/analysis_scaling.json of benchmarks/bench_analysis_scaling.py)."""
+    scene = (summary.get("scenes") or [{}])[0]
+    if not summary.get("coarsening") or not scene.get("regime_history"):
+        raise DocsError(f"--results {results}: summary.json has no coarsening or "
+                        f"regime_history (run config/large.yaml to its end)")
+    cost = results / LARGE_COST
+    if not cost.is_file():
+        raise DocsError(f"--results {results}: no {cost} (run .venv/bin/python -m "
+                        f"benchmarks.bench_analysis_scaling --crossover --out {cost})")
+    keep = ("mean", "sem", "window", "window_of", "prediction", "prediction_label")
+    return {"scene": {k: scene.get(k) for k in ("phi", "alpha", "N", "seeds", "k0",
+                                                "kstar_perp", "kstar_H", "regime_measured",
+                                                "regime_theory", "transient_clusters")},
+            "coarsening": {name: {k: e.get(k) for k in keep}
+                           for name, e in summary["coarsening"].items()},
+            "regime_history": [[{"tau": d["tau"], "regime": d["regime"]} for d in seed or []]
+                               for seed in scene["regime_history"]],
+            "analysis_cost": json.loads(cost.read_text())}
+
+
+def coarsening_table(data: dict) -> str:
+    """Each exponent of the large scene beside the literature's prediction."""
+    lines = ["| exponent | measured | window | predicted | the prediction |",
+             "| --- | --- | --- | --- | --- |"]
+    for name, e in data["coarsening"].items():
+        window = e.get("window") or []
+        clock = {"tau": "τ"}.get(e.get("window_of"), e.get("window_of"))
+        where = (f"{clock} {number(window[0])}–{number(window[1])}"
+                 if len(window) == 2 else "—")
+        measured = plus_minus(e)
+        lines.append(f"| `{name}` | {measured} | {where} | {number(e.get('prediction'))} | "
+                     f"{e.get('prediction_label') or ''} |")
+    return "\n".join(lines) + "\n"
+
+
+def regime_table(data: dict) -> str:
+    """The regime of every dump of each seed, and whether clusters came and went."""
+    history = data["regime_history"]
+    lines = ["| τ | " + " | ".join(f"seed {s}" for s in data["scene"]["seeds"]) + " |",
+             "| --- |" + " --- |" * len(history)]
+    for i, dump in enumerate(history[0]):
+        lines.append(f"| {number(dump['tau'])} | " + " | ".join(
+            seed[i]["regime"] if i < len(seed) else "—" for seed in history) + " |")
+    sc = data["scene"]
+    tc = sc.get("transient_clusters") or {}
+    firsts = ", ".join(number(t) for t in tc.get("first_tau") or [] if t is not None)
+    clusters = (f"clusters appeared in {tc.get('seeds_appeared')} of {len(history)} seeds "
+                f"(first at τ = {firsts}) and dissolved in {tc.get('seeds_dissolved')}"
+                if tc.get("appeared") else "no dump showed clusters")
+    lines.append(f"\nLate regime {sc['regime_measured']} (theory: {sc['regime_theory']}); "
+                 f"{clusters}.")
+    return "\n".join(lines) + "\n"
+
+
+def analysis_cost_table(data: dict) -> str:
+    """CPU seconds per frame and peak allocations of each analysis group against N."""
+    rows = data["analysis_cost"]["scaling"]
+    names = list(rows[0]["groups"])
+    lines = ["| group | " + " | ".join(f"N = {r['N']:,}: s/frame, peak MB" for r in rows)
+             + " |", "| --- |" + " --- |" * len(rows)]
+    for name in names:
+        cells = []
+        for r in rows:
+            m = r["groups"].get(name, {})
+            note = f" ({m['note']})" if m.get("note") else ""
+            cells.append("not run" if m.get("seconds") is None and note else
+                         f"{number(m.get('seconds'))}, {number(m.get('peak_MB'))}{note}")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines.append("| gz dump size (MB) | " + " | ".join(number(r["dump_MB"]) for r in rows)
+                 + " |")
+    crossover = data["analysis_cost"].get("crossover")
+    if crossover:
+        lines += ["", "S(k) by direct sums or the counts grid (CPU s a frame; "
+                  f"DIRECT_SUM_MAX_TERMS = {data['analysis_cost']['direct_sum_max_terms']}):",
+                  "", "| N | modes | disks × modes | direct | grid |",
+                  "| --- | --- | --- | --- | --- |"]
+        lines += [f"| {r['N']} | {r['modes']} | {r['terms']} | {number(r['direct'])} | "
+                  f"{number(r['grid'])} |" for r in crossover]
+    load = data["analysis_cost"].get("load_average")
+    lines.append(f"\n(load average {number(load)} on the 2 shared cores when measured)")
+    return "\n".join(lines) + "\n"
+
+
+LARGE_COST = "benchmarks/analysis_scaling.json"
 SOURCES = {
+    "results/large": Source(
+        results="results/large", extract="large",
+        blocks=(Block("docs/large-systems.md", "large-coarsening", coarsening_table),
+                Block("docs/large-systems.md", "large-regimes", regime_table),
+                Block("docs/large-systems.md", "large-analysis-cost", analysis_cost_table)),
+        figures={}, summary_of=large_summary),
     "results/default": Source(
         results="results/default", extract="default",
         blocks=(Block("README.md", "default-headline", headline),
@@ -191,6 +286,9 @@ def extract(results: Path) -> dict:
     if not summary_path.is_file():
         raise DocsError(f"--results {results}: no {summary_path} (run bash scripts/main.sh)")
     summary = json.loads(summary_path.read_text())
+    if source.summary_of is not None:
+        return {"source": source.results, "command": COMMAND.format(source=source.results),
+                "summary": source.summary_of(results, summary), "figures": {}}
     if not summary.get("runs") or not summary.get("stiff_limit"):
         raise DocsError(f"--results {results}: {summary_path} has no "
                         f"{'runs' if not summary.get('runs') else 'stiff_limit'} (the pages show "

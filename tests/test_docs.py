@@ -285,6 +285,48 @@ def test_rewriting_from_new_results_dates_and_rewrites_the_blocks(docs_copy):
     assert render_docs.problems() == []
 
 
+def large_results(where: Path) -> Path:
+    """A results folder of config/large.yaml's shape: summary.json with coarsening and a
+    regime history of one seed, and the analysis benchmark's JSON."""
+    results = where / "results" / "large"
+    (results / "benchmarks").mkdir(parents=True)
+    (results / "config.yaml").write_text("results: results/large\n")
+    law = {"mean": 0.48, "sem": 0.05, "window": [50.0, 400.0], "window_of": "tau", "seeds": 1,
+           "prediction": 0.5, "prediction_label": "ξ ∝ τ^½ (van Noije et al. 1997)"}
+    history = [{"tau": 10.0, "regime": "shear"}, {"tau": 400.0, "regime": "clusters"}]
+    scene = {"phi": 0.4, "alpha": 0.85, "N": 100000, "seeds": [1], "regime_measured": "clusters",
+             "regime_theory": "clusters", "regime_history": [history],
+             "transient_clusters": {"appeared": True, "seeds_appeared": 1, "seeds_dissolved": 0,
+                                    "first_tau": [400.0], "dissolved": [False]}}
+    (results / "summary.json").write_text(json.dumps(
+        {"runs": [{"N": 100000}], "scenes": [scene], "coarsening": {"xi_growth_exponent": law}}))
+    cost = {"load_average": 3.0, "scaling": [
+        {"N": 10000, "L": 140.0, "dump_MB": 0.4,
+         "groups": {"read": {"seconds": 0.4, "peak_MB": 2.0},
+                    "growth": {"seconds": None, "peak_MB": None, "note": "not run: 1e9"}}}]}
+    (results / render_docs.LARGE_COST).write_text(json.dumps(cost))
+    return results
+
+
+def test_the_large_scene_renders_its_exponents_regimes_and_cost(docs_copy):
+    changed = render_docs.write(large_results(docs_copy / "job"), "2030-01-02")
+    assert {str(p.relative_to(docs_copy)) for p in changed} == {"docs/data/large.json",
+                                                                 "docs/large-systems.md"}
+    text = (docs_copy / "docs" / "large-systems.md").read_text()
+    assert "| `xi_growth_exponent` | 0.480 ± 0.050 | τ 50–400 | 0.5 | ξ ∝ τ^½" in text
+    assert "| 400 | clusters |" in text and "Late regime clusters (theory: clusters); " \
+        "clusters appeared in 1 of 1 seeds (first at τ = 400) and dissolved in 0." in text
+    assert "| read | 0.4, 2 |" in text and "| growth | not run |" in text
+    assert render_docs.problems() == []
+
+
+def test_the_large_scene_without_the_benchmark_is_refused_naming_it(docs_copy):
+    results = large_results(docs_copy / "job")
+    (results / render_docs.LARGE_COST).unlink()
+    with pytest.raises(render_docs.DocsError, match="no .*analysis_scaling.json .*bench_analysis"):
+        render_docs.extract(results)
+
+
 @pytest.mark.parametrize("entry, shown", [
     ({"mean": 2.83291, "sem": 0.00371}, "2.8329 ± 0.0037"),   # the error to 2 digits
     ({"mean": -4.61, "sem": 1.6}, "-4.6 ± 1.6"),

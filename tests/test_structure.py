@@ -31,7 +31,7 @@ def test_density_modes_are_direct_sums_below_the_crossover_and_gridded_above(mon
     state = planted_clusters()
     x, L = state.positions, state.L
     more = fourier.mode_numbers(4)                    # 40 modes x 1296 disks: above
-    few = more[:3]                                    # 3 modes x 1296 disks: below
+    few = more[:1]                                    # 1 mode x 1296 disks: below
     assert len(x) * len(few) <= structure.DIRECT_SUM_MAX_TERMS < len(x) * len(more)
     exact = fourier.particle_modes(x, np.ones(len(x)), L, few)
     np.testing.assert_array_equal(structure.density_modes(x, L, few), exact)
