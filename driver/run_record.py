@@ -21,7 +21,7 @@ from pathlib import Path
 from driver.checkpoint import STATE_FILE
 from driver.rank0 import on_rank0
 from driver.settings import RunSettings
-from physics.contracts import read_json, write_json_atomic
+from physics.contracts import DEFAULT_DUMP_FORMAT, read_json, write_json_atomic
 
 
 def scheduler_job() -> dict:
@@ -31,8 +31,13 @@ def scheduler_job() -> dict:
             "job_name": os.environ.get("SLURM_JOB_NAME", "none") if job else "none"}
 
 
+# settings added after runs were recorded without them: such a record was made with this value
+ADDED_SETTINGS = {"dump_format": DEFAULT_DUMP_FORMAT}
+
+
 def settings_differences(recorded: dict, settings: dict) -> str:
     """'name: a there, b here' for each setting that differs ('' when none does)."""
+    recorded = {**ADDED_SETTINGS, **recorded}
     differs = {k: (recorded.get(k), v) for k, v in settings.items() if recorded.get(k) != v}
     return ", ".join(f"{k}: {a!r} there, {b!r} here" for k, (a, b) in differs.items())
 

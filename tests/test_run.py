@@ -478,3 +478,14 @@ def test_recorded_versions_are_the_installed_distributions():
     for package in ("lammps", "numpy", "mpi4py"):
         assert recorded[package] == metadata.version(package)
     assert installed_version("no_such_distribution_here") is None
+
+
+def test_a_run_recorded_before_dump_format_resumes_as_text_and_is_refused_as_gz():
+    # run.json of a run made before the setting existed has no dump_format: it wrote text
+    from driver.run_record import refused_differences
+
+    old = RunSettings(N=100, tau_end=4.0).to_dict()
+    del old["dump_format"]
+    assert refused_differences(old, RunSettings(N=100, tau_end=4.0).to_dict()) == ""
+    gz = RunSettings(N=100, tau_end=4.0, dump_format="gz").to_dict()
+    assert refused_differences(old, gz) == "dump_format: 'text' there, 'gz' here"
