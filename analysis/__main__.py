@@ -13,6 +13,7 @@ commands:
     regimes RUN...                      each run's measured regime beside the theory's
     convergence --out DIR ...           the kappa x n_c grid of early rates (runs the driver)
     viscosity RUN... [--phase-table]    the shear stress of the late shear state: eta_eff, D_perp
+    constitutive RUN... --out STEM      per strip eta/eta_GD and N1/p against a*, beside the rheology
 """
 
 import importlib
@@ -32,6 +33,7 @@ COMMANDS = {
     "regimes": "analysis.regimes",
     "convergence": "analysis.convergence",
     "viscosity": "analysis.viscosity",
+    "constitutive": "analysis.constitutive",
 }
 
 
