@@ -148,3 +148,35 @@ def test_bad_input_is_refused():
         rh.UniformShearRheology(ALPHA, PHI).viscosity_ratio
     with pytest.raises(ValueError, match="reduced_shear_rate"):
         rh.UniformShearRheology(ALPHA, PHI).compute(float("nan"))
+
+
+@pytest.mark.parametrize("phi", [0.1, 0.4, 0.6])
+def test_each_coefficient_at_alpha_one_is_the_enskog_gass_term(phi):
+    # α = 1 in d = 2, written out from the published forms (Gass 1971: η/η0 = 1/χ + 2φ +
+    # (1 + 8/π)φ²χ = (1 + φχ)²/χ + (8/π)φ²χ; Enskog's p = nT(1 + 2φχ) and ω = χν0, ν0 = nT/η0):
+    # ν_r* = χ, 1 + β = 1 + φχ (the transfer that drives P^k), c_t = φχ (the collisional
+    # stress that follows it), d/(d+2)η_b* = (8/π)φ²χ (the part that does not thin)
+    chi = theory.contact_value(phi)
+    for reference in rh.REFERENCES:
+        model = rh.UniformShearRheology(1.0, phi, reference=reference)
+        assert_allclose(model.relaxation, chi, rtol=1e-13)
+        assert_allclose(model.beta, phi * chi, rtol=1e-13)
+        assert_allclose(model.follow, phi * chi, rtol=1e-13)
+        assert_allclose(model.bulk_part, 8 / math.pi * phi ** 2 * chi, rtol=1e-13)
+        assert_allclose(model.omega_over_nu0, chi, rtol=1e-13)
+        assert_allclose(model.pressure_factor, 1 + 2 * phi * chi, rtol=1e-13)
+        assert_allclose(model.eta_ns, 1 / chi + 2 * phi + (1 + 8 / math.pi) * phi ** 2 * chi,
+                        rtol=1e-13)
+
+
+@pytest.mark.parametrize("alpha", [0.7, 0.85, 1.0])
+def test_each_coefficient_in_the_dilute_limit(alpha):
+    # φ → 0 (DILUTE = 1e-9: the dense parts are O(φ) ~ 1e-9): no collisional transfer, stress
+    # or bulk part, ω = ν0 and p = nT; ν_r* the dilute rates of Brey, Dufty, Kim & Santos 1998
+    model = rh.UniformShearRheology(alpha, DILUTE)
+    c = tr.sonine_coefficient(alpha)
+    nu_eta = 3 / 8 * (1 - alpha + 4 / 3) * (1 + alpha) * (1 - c / 64)
+    zeta = 0.5 * (1 - alpha ** 2) * (1 + 3 * c / 32)
+    assert_allclose(model.relaxation, nu_eta - zeta / 2, rtol=1e-8)
+    assert_allclose([model.beta, model.follow, model.bulk_part], 0.0, atol=1e-8)
+    assert_allclose([model.omega_over_nu0, model.pressure_factor], 1.0, rtol=1e-8)
