@@ -127,7 +127,8 @@ def curve(alpha, phi, a_max, points=60) -> dict:
 
     a = np.linspace(0.0, a_max, points)
     model = UniformShearRheology(alpha, phi).compute(a)
-    return {"phi": float(phi), "a_star": a.tolist(), "eta_over_gd": np.asarray(model.viscosity_ratio).tolist(),
+    return {"phi": float(phi), "a_star": a.tolist(),
+            "eta_over_gd": np.asarray(model.viscosity_ratio).tolist(),
             "n1_over_p": np.asarray(model.normal_stress_difference).tolist()}
 
 

@@ -365,9 +365,30 @@ def main(argv=None):
     parser.add_argument("--wide", action="store_true",
                         help=f"one line per quantity at full width (default: wrapped to "
                              f"{WIDTH} columns)")
+    parser.add_argument("--summary", type=Path, metavar="SUMMARY",
+                        help="a summary.json of python -m analysis sweep holding this run's N: "
+                             "also read the predictive route (its <key>_rheology) against the "
+                             "seed mean, goal and known gaps (analysis/route_gaps.py)")
     args = parser.parse_args(argv)
+    summary = None
+    if args.summary is not None:
+        try:
+            summary = json.loads(args.summary.read_text())
+        except (OSError, ValueError) as error:
+            parser.error(f"--summary {args.summary}: not a readable summary.json ({error})")
     result, source = load_or_analyse(args.run_dir, args.reanalyse)
     print(format_table(result, wide=args.wide))
+    if summary is not None:
+        from analysis import route_gaps
+
+        meta = result.get("meta") or {}
+        try:
+            route = route_gaps.lines(summary, meta.get("N"), meta.get("phi"), meta.get("alpha"),
+                                     source=str(args.summary))
+        except ValueError as error:
+            parser.error(f"--summary {error}")
+        for line in route:
+            print(*(_fill(line, None if args.wide else WIDTH)), sep="\n")
     print(source)
 
 

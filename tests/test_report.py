@@ -177,3 +177,22 @@ def test_report_works_on_a_run_by_hand_with_the_drivers_defaults(tmp_path, capsy
     out = capsys.readouterr().out
     assert "skipped" not in out
     assert "shear_amplitude_over_v0" in out and "gamma0_haff" in out
+
+
+def test_summary_adds_the_predictive_route_with_its_goal_and_gaps(run_dir, tmp_path, capsys):
+    # --summary: the route's reading for this run's N (analysis/route_gaps.py) under the table
+    meta = analyse.analyse_run(run_dir)["meta"]
+    run = {"N": meta["N"], "phi": meta["phi"], "alpha": meta["alpha"]}
+    for key in ("shear_amplitude_over_v0", "E_over_T", "decay_rate", "B"):
+        run[key] = {"mean": 1.0, "sem": 0.001}
+        run[f"{key}_rheology"] = 1.02 if key != "B" else 1.3
+    summary = tmp_path / "summary.json"
+    summary.write_text(json.dumps({"runs": [run], "sweep": {}}))
+    report.main([str(run_dir), "--summary", str(summary), "--wide"])
+    out = capsys.readouterr().out
+    assert "the predictive route" in out and "A/v̄0: measured 1 ± 0.001" in out
+    assert "within the 5% goal (+2.0%)" in out and "(+30.0% off, the goal 5%)" in out
+    (tmp_path / "bad.json").write_text("{")
+    with pytest.raises(SystemExit):
+        report.main([str(run_dir), "--summary", str(tmp_path / "bad.json")])
+    assert "--summary" in (err := capsys.readouterr().err) and "not a readable summary.json" in err
