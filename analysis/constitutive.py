@@ -163,6 +163,14 @@ def format_table(groups) -> str:
     return "\n".join(lines)
 
 
+def json_path(stem) -> Path:
+    """STEM.json beside the figure's STEM.png (a dot in the stem, "alpha0.7", is kept, as
+    figures.style.save_figure keeps it)."""
+    stem = Path(stem)
+    return stem.with_suffix(".json") if stem.suffix in (".json", ".png", ".pdf") else \
+        Path(f"{stem}.json")
+
+
 def _parser():
     parser = argparse.ArgumentParser(prog="python -m analysis constitutive",
                                      description=__doc__.split("\n\n")[0].replace("\n", " "))
@@ -223,7 +231,8 @@ def main(argv=None):
                     "curve": curve(alpha, float(np.nanmean(points["phi"])), a_max)})
     stem = Path(args.out)
     stem.parent.mkdir(parents=True, exist_ok=True)
-    stem.with_suffix(".json").write_text(encode_json({"groups": out}))
+    table = json_path(stem)
+    table.write_text(encode_json({"groups": out}))
     from analysis.figures.constitutive_figure import constitutive_figure
     from analysis.figures.style import plt, save_figure
 
@@ -231,7 +240,7 @@ def main(argv=None):
     png, pdf = save_figure(fig, stem)
     plt.close(fig)
     print(format_table(out))
-    print(f"wrote {stem.with_suffix('.json')}, {png} and {pdf}", file=sys.stderr)
+    print(f"wrote {table}, {png} and {pdf}", file=sys.stderr)
     return 0
 
 

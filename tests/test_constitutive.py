@@ -109,3 +109,9 @@ def test_figure_draws_points_and_curve_with_labelled_axes():
         assert any("rheology" in t.get_text() for t in fig.axes[1].get_legend().get_texts())
     finally:
         plt.close(fig)
+
+
+def test_the_table_sits_beside_the_figure_whatever_the_stem():
+    # "alpha0.7" is a stem, not a file with suffix ".7" (it was written as alpha0.json)
+    assert str(constitutive.json_path("out/alpha0.7")) == "out/alpha0.7.json"
+    assert str(constitutive.json_path("out/c.png")) == "out/c.json"
