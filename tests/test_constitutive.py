@@ -115,3 +115,16 @@ def test_the_table_sits_beside_the_figure_whatever_the_stem():
     # "alpha0.7" is a stem, not a file with suffix ".7" (it was written as alpha0.json)
     assert str(constitutive.json_path("out/alpha0.7")) == "out/alpha0.7.json"
     assert str(constitutive.json_path("out/c.png")) == "out/c.json"
+
+
+def test_a_run_without_a_late_shear_state_is_one_line_before_any_compute(synthetic_run,
+                                                                        tmp_path, capsys):
+    # the synthetic run's dumps are at τ 1 and 2: none in the late window τ >= 200 (its
+    # run.json given the diameter a driver run has, so the dumps are what is missing)
+    import json
+    settings = json.loads((synthetic_run.path / "run.json").read_text())
+    (synthetic_run.path / "run.json").write_text(json.dumps({**settings, "diameter": 1.0}))
+    assert constitutive.main([str(synthetic_run.path), "--out", str(tmp_path / "c")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "0 dumps with τ >= 200" in err
+    assert not (tmp_path / "c.json").exists()
