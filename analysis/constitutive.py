@@ -12,7 +12,7 @@ compared at the same states). η_eff = −P_fg/γ̇ is read only in the steep st
 (|γ̇| > viscosity.STEEP_FRACTION × the window's max: where γ̇ → 0 the ratio is noise over
 zero); N1 in every strip. p is the Enskog pressure at the strip's n and T.
 
-    python -m analysis constitutive RUN... --out STEM [--tau-min 200] [--window-tau 10]
+    python -m analysis constitutive RUN... --out STEM [--tau-min 200 [...]] [--window-tau 10]
         writes STEM.json (the table), STEM.png and STEM.pdf (the figure) and prints the table
 """
 from __future__ import annotations
@@ -178,9 +178,9 @@ def _parser():
                         help="run folders of python -m driver run with late dumps")
     parser.add_argument("--out", required=True, metavar="STEM",
                         help="writes STEM.json, STEM.png and STEM.pdf")
-    parser.add_argument("--tau-min", type=float, default=TAU_FIT_MIN,
-                        help="dumps with τ >= this are the late shear state "
-                             "(default: %(default)g)")
+    parser.add_argument("--tau-min", type=float, nargs="+", default=[TAU_FIT_MIN],
+                        help="dumps with τ >= this are the late shear state: one value for "
+                             "every run or one per run, in their order (default: %(default)s)")
     parser.add_argument("--window-tau", type=float, default=WINDOW_TAU,
                         help="collisions per particle each late dump is run on for "
                              "(default: %(default)g)")
@@ -192,21 +192,26 @@ def _parser():
 def main(argv=None):
     parser = _parser()
     args = parser.parse_args(argv)
-    if not (math.isfinite(args.tau_min) and args.tau_min >= 0):
-        parser.error(f"--tau-min must be a number >= 0, got {args.tau_min!r}")
+    for tau_min in args.tau_min:
+        if not (math.isfinite(tau_min) and tau_min >= 0):
+            parser.error(f"--tau-min must be a number >= 0, got {tau_min!r}")
+    if len(args.tau_min) not in (1, len(args.run_dirs)):
+        parser.error(f"--tau-min: give one value or one per run ({len(args.run_dirs)}), "
+                     f"got {len(args.tau_min)}")
+    tau_mins = args.tau_min * len(args.run_dirs) if len(args.tau_min) == 1 else args.tau_min
     if args.bins < 1:
         parser.error(f"--bins must be an integer >= 1, got {args.bins}")
     try:
-        ShearViscosity(window_tau=args.window_tau, tau_min=args.tau_min)
+        ShearViscosity(window_tau=args.window_tau)
     except ValueError as error:
         parser.error(str(error))
     for run in args.run_dirs:
         if not (Path(run) / "run.json").is_file():
             parser.error(f"{run}: no run.json (not a run folder of python -m driver run)")
     groups = {}
-    for run in args.run_dirs:
+    for run, tau_min in zip(args.run_dirs, tau_mins):
         try:
-            v = ShearViscosity(window_tau=args.window_tau, tau_min=args.tau_min).compute(run)
+            v = ShearViscosity(window_tau=args.window_tau, tau_min=tau_min).compute(run)
         except NoShearState as error:
             print(f"python -m analysis constitutive: {run}: {error}", file=sys.stderr)
             return 2

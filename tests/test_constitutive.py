@@ -78,6 +78,7 @@ def test_curve_is_the_rheology_and_starts_at_navier_stokes():
     (["--bins", "0"], "--bins must be an integer >= 1"),
     (["--tau-min", "-1"], "--tau-min must be a number >= 0"),
     (["--window-tau", "0"], "window_tau must be a positive number"),
+    (["--tau-min", "200", "600"], "--tau-min: give one value or one per run (1), got 2"),
 ])
 def test_cli_refuses_bad_options_in_one_line(tmp_path, capsys, args, message):
     (tmp_path / "run.json").write_text("{}")
