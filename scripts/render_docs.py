@@ -138,15 +138,123 @@ class Block:
     render: Callable[[dict], str]       # the extract's summary -> the block's body
 
 
+# ---------------------------------------------------------------- the paper preset's blocks
+
+ROUTE = (("shear_amplitude_over_v0", "A/v̄0"), ("E_over_T", "E/T̄"),
+         ("decay_rate", "decay rate of T̄"), ("B", "B"))
+PAPER_RUN_KEYS = tuple(f"{key}_{model}" for key in (*(k for k, _ in ROUTE), "dT_dn_ratio",
+                                                     "E_over_T_thermal")
+                       for model in ("hydro", "rheology")) + tuple(
+    f"{key}_measured_viscosity" for key, _ in ROUTE) + (
+    "D_perp_mode_from_stress", "D_perp_from_decay_rate", "viscosity_ratio_garzo_dufty",
+    "rheology")
+PAPER_SWEEP_KEYS = ("exponent_hydro", "N_fit_hydro", "exponent_rheology", "N_fit_rheology",
+                    "exponent_measured_viscosity")
+
+
+def _gap(value, measured) -> str:
+    """A prediction and its % gap to the measured seed mean: 2.86 (−1.2 %)."""
+    mean = (measured or {}).get("mean")
+    if not (finite(value) and finite(mean) and mean):
+        return number(value)
+    return f"{number(value)} ({100 * (value / mean - 1):+.1f} %)"
+
+
+def route_comparison(summary: dict) -> str:
+    """Issue 24's table: per N >= the goal's smallest N and quantity, the measured seed mean
+    beside the zeroth order, the 1D Navier–Stokes (`_hydro`) and the shear-flow rheology
+    (`_rheology`), each with its % gap; then ν measured against each route."""
+    from analysis.route_gaps import EXPONENT_GOAL, GOAL, GOAL_N_MIN
+
+    lines = ["| N | quantity | measured | zeroth order (Enskog D⊥) | 1D Navier–Stokes (`_hydro`) "
+             "| 1D shear-flow rheology (`_rheology`) |", "|---" * 6 + "|"]
+    for run in summary["runs"]:
+        if run["N"] < GOAL_N_MIN:
+            continue
+        for key, title in ROUTE:
+            lines.append(f"| {run['N']} | {title} | {plus_minus(run.get(key))} | "
+                         + " | ".join(_gap(run.get(f"{key}{suffix}"), run.get(key))
+                                      for suffix in ("_theory", "_hydro", "_rheology")) + " |")
+    sweep = summary.get("sweep") or {}
+    exponent = sweep.get("exponent") or {}
+    routes = "; ".join(f"{name} {number(sweep.get(key))}"
+                       + (f" ({sweep[key] - exponent['mean']:+.2f})"
+                          if finite(sweep.get(key)) and finite(exponent.get("mean")) else "")
+                       for name, key in (("zeroth order", "exponent_theory"),
+                                         ("Navier–Stokes", "exponent_hydro"),
+                                         ("rheology", "exponent_rheology")))
+    lines += ["", f"- B·N³ ∝ N^ν over N = {', '.join(str(n) for n in sweep.get('N_fit', []))}: "
+              f"measured ν = {plus_minus(exponent)}; {routes}.",
+              f"- The goal: each quantity within {GOAL:.0%} at N ≥ {GOAL_N_MIN}, ν within "
+              f"{EXPONENT_GOAL:g} (`python -m analysis report RUN --summary "
+              "results/paper/summary.json` reads each gap)."]
+    return "\n".join(lines) + "\n"
+
+
+def closure_sizes(summary: dict) -> str:
+    """The 1D hydrodynamics per N, Navier–Stokes → shear-flow rheology (theory alone: the
+    summary's `_hydro` and `_rheology` numbers), and each closure's ν."""
+    lines = ["| N | A/v̄0 NS → rheology | E/T̄ NS → rheology | decay rate NS → rheology | "
+             "B NS → rheology | a* max rheology |", "|---" * 6 + "|"]
+    for run in summary["runs"]:
+        cells = [f"{number(run.get(f'{key}_hydro'))} → {number(run.get(f'{key}_rheology'))}"
+                 for key, _ in ROUTE]
+        a_max = (run.get("rheology") or {}).get("reduced_shear_rate_max")
+        lines.append(f"| {run['N']} | " + " | ".join(cells) + f" | {number(a_max)} |")
+    sweep = summary.get("sweep") or {}
+    lines += ["", f"- B·N³ ∝ N^ν over N = {', '.join(str(n) for n in sweep.get('N_fit', []))}:"
+              f" Navier–Stokes ν = {number(sweep.get('exponent_hydro'))}, rheology ν = "
+              f"{number(sweep.get('exponent_rheology'))}."]
+    return "\n".join(lines) + "\n"
+
+
+def measured_viscosity(summary: dict) -> str:
+    """Per N the measured viscosity's D⊥ (from the stress and from the decay rate), η/η_GD, and
+    the zeroth order evaluated with that D⊥ (`<key>_measured_viscosity`)."""
+    lines = ["| N | D⊥ from the stress | D⊥ from the decay rate | η/η_GD | "
+             + " | ".join(title for _, title in ROUTE) + " |", "|---" * 8 + "|"]
+    for run in summary["runs"]:
+        lines.append(f"| {run['N']} | " + " | ".join(
+            [plus_minus(run.get(k)) for k in ("D_perp_mode_from_stress", "D_perp_from_decay_rate",
+                                              "viscosity_ratio_garzo_dufty")]
+            + [number(run.get(f"{key}_measured_viscosity")) for key, _ in ROUTE]) + " |")
+    sweep = summary.get("sweep") or {}
+    lines += ["", f"- With the measured D⊥, B·N³ ∝ N^"
+              f"{number(sweep.get('exponent_measured_viscosity'))}."]
+    return "\n".join(lines) + "\n"
+
+
+ABLATION_N = 400   # the ablation's size: the paper preset's figure run
+
+
+def ablation_theory(config: dict) -> dict:
+    """The ablation table from the theory alone at the preset's φ, α, τ_end and N = 400
+    (analysis.hydrodynamics.ablation_table: 7 solves, ~1 min)."""
+    from analysis.hydrodynamics import ablation_table
+
+    inputs = {"N": ABLATION_N, "phi": float(config["phi"]), "alpha": float(config["alpha"]),
+              "tau_end": float(config["tau_end"])}
+    return {"ablation": ablation_table(**inputs), "ablation_inputs": inputs}
+
+
+def ablation(summary: dict) -> str:
+    return summary["theory"]["ablation"] + "\n"
+
+
 @dataclass(frozen=True)
 class Source:
     """A results folder whose numbers the pages show: its blocks and the figures they embed
-    (docs/figures name -> path under the results folder)."""
+    (docs/figures name -> path under the results folder); run_keys, sweep_keys: summary keys
+    its extract keeps beyond the headline's; theory: the results' config -> numbers from the
+    theory alone that its blocks show (kept in the extract as summary "theory")."""
 
     results: str
     extract: str
     blocks: tuple[Block, ...]
     figures: dict
+    run_keys: tuple = ()
+    sweep_keys: tuple = ()
+    theory: Callable[[dict], dict] | None = None
 
 
 FIG6 = ("fig6_sweep.png", "Figure 6 of the default job: E(t) tails of every N, B·N³ against N "
@@ -161,6 +269,16 @@ SOURCES = {
                 Block("docs/stiff-limit.md", "default-stiff-limit", stiff_limit_table)),
         figures={FIG6[0]: "figures/fig6_sweep.png",
                  FIG4[0]: "figures/runs/N400_seed1/fig4_shear_profile.png"}),
+    "results/paper": Source(
+        results="results/paper", extract="paper",
+        blocks=(Block("docs/results-paper.md", "paper-headline", headline),
+                Block("docs/results-paper.md", "paper-route", route_comparison),
+                Block("docs/results-paper.md", "paper-viscosity", measured_viscosity),
+                Block("docs/results-paper.md", "paper-stiff-limit", stiff_limit_table),
+                Block("docs/hydrodynamics.md", "paper-ablation", ablation),
+                Block("docs/hydrodynamics.md", "paper-sizes", closure_sizes)),
+        figures={}, run_keys=PAPER_RUN_KEYS, sweep_keys=PAPER_SWEEP_KEYS,
+        theory=ablation_theory),
 }
 
 
@@ -197,7 +315,8 @@ def extract(results: Path) -> dict:
                         "the sweep and the stiff-limit stage: run the default config, "
                         "stiff_limit enabled)")
     runs = [{key: run[key] for key in ("N", "seeds", *(k for key, _ in HEADLINE
-                                                       for k in (key, f"{key}_theory")))
+                                                       for k in (key, f"{key}_theory")),
+                                       *source.run_keys)
              if key in run} for run in summary.get("runs", [])]
     figures = {}
     for name, path in source.figures.items():
@@ -207,8 +326,10 @@ def extract(results: Path) -> dict:
     return {"source": source.results, "command": COMMAND.format(source=source.results),
             "summary": {"runs": runs,
                         "sweep": {k: v for k, v in (summary.get("sweep") or {}).items()
-                                  if k in SWEEP_KEYS},
-                        "stiff_limit": summary.get("stiff_limit")},
+                                  if k in SWEEP_KEYS + source.sweep_keys},
+                        "stiff_limit": summary.get("stiff_limit"),
+                        **({"theory": source.theory(yaml.safe_load(
+                            (results / "config.yaml").read_text()))} if source.theory else {})},
             "figures": figures}
 
 

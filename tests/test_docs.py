@@ -347,3 +347,69 @@ def test_the_readme_lists_everything_the_default_job_writes(fresh_default_job):
         stem = png.relative_to(fresh_default_job / "figures").with_suffix("")
         # a per-run figure's row names the folder once, its siblings by name
         assert f"`{stem}`" in table or f"`{png.stem}`" in table, stem
+
+
+def _paper_summary():
+    """A paper-preset summary with the keys the paper blocks read (planted numbers)."""
+    runs = []
+    for N in (200, 400):
+        run = {"N": N, "seeds": [1, 2, 3], "phi": 0.4, "alpha": 0.85,
+               "rheology": {"reduced_shear_rate_max": 0.27}}
+        for key in ("shear_amplitude_over_v0", "E_over_T", "decay_rate", "B"):
+            run[key] = {"mean": 2.0, "sem": 0.01}
+            run.update({f"{key}_theory": 1.6, f"{key}_hydro": 1.8, f"{key}_rheology": 2.1})
+        runs.append(run)
+    stiff = render_docs.committed(render_docs.SOURCES["results/default"])["summary"]["stiff_limit"]
+    return {"runs": runs, "stiff_limit": stiff,
+            "sweep": {"exponent": {"mean": 3.38, "sem": 0.06}, "exponent_theory": 3.0,
+                      "exponent_hydro": 3.26, "exponent_rheology": 3.44, "N_fit": [200, 400]}}
+
+
+def test_the_paper_route_table_shows_each_route_with_its_gap():
+    text = render_docs.route_comparison(_paper_summary())
+    rows = [line for line in text.splitlines() if line.startswith("| 400 |")]
+    assert len(rows) == 4 and not any(line.startswith("| 200 |") for line in text.splitlines())
+    assert rows[0] == ("| 400 | A/v̄0 | 2.000 ± 0.010 | 1.6 (-20.0 %) | 1.8 (-10.0 %) | "
+                       "2.1 (+5.0 %) |")
+    assert "measured ν = 3.380 ± 0.060; zeroth order 3 (-0.38); Navier–Stokes 3.26 (-0.12); " \
+           "rheology 3.44 (+0.06)." in text
+    sizes = render_docs.closure_sizes(_paper_summary())
+    assert "| 400 | 1.8 → 2.1 | 1.8 → 2.1 | 1.8 → 2.1 | 1.8 → 2.1 | 0.27 |" in sizes
+
+
+def test_the_paper_extract_keeps_the_route_keys_and_checks_the_theory(docs_copy, tmp_path,
+                                                                      monkeypatch):
+    # the ablation block is the theory's alone: the extract holds it, and --check --results
+    # solves it again, so a changed theory is caught like a changed number (here the solve
+    # is replaced by a planted one: the real one takes a minute, the slow test below)
+    import dataclasses
+    results = tmp_path / "results" / "paper"
+    results.mkdir(parents=True)
+    (results / "config.yaml").write_text("results: results/paper\nphi: 0.4\nalpha: 0.85\n"
+                                         "tau_end: 1000\n")
+    (results / "summary.json").write_text(json.dumps(_paper_summary()))
+    theory = {"text": "| planted ablation |"}
+    source = dataclasses.replace(render_docs.SOURCES["results/paper"],
+                                 theory=lambda config: {"ablation": theory["text"],
+                                                        "inputs": config["tau_end"]})
+    monkeypatch.setitem(render_docs.SOURCES, "results/paper", source)
+    data = render_docs.extract(results)
+    run = data["summary"]["runs"][1]
+    assert run["B_rheology"] == 2.1 and run["shear_amplitude_over_v0_hydro"] == 1.8
+    assert data["summary"]["sweep"]["exponent_rheology"] == 3.44
+    assert data["summary"]["theory"] == {"ablation": "| planted ablation |", "inputs": 1000}
+    assert render_docs.ablation(data["summary"]) == "| planted ablation |\n"
+    (docs_copy / "docs" / "data" / "paper.json").write_text(
+        json.dumps({**data, "date": "2030-01-02"}))
+    assert not [p for p in render_docs.problems(results) if "gives other numbers" in p]
+    theory["text"] = "| another theory |"
+    assert any(p.startswith(f"{results} gives other numbers or figures than")
+               for p in render_docs.problems(results))
+
+
+@pytest.mark.slow
+def test_the_committed_ablation_is_what_the_theory_gives():
+    data = render_docs.committed(render_docs.SOURCES["results/paper"])
+    theory = data["summary"]["theory"]
+    from analysis.hydrodynamics import ablation_table
+    assert ablation_table(**theory["ablation_inputs"]) == theory["ablation"]
