@@ -18,20 +18,22 @@ commands:
 import importlib
 import os
 import sys
+from analysis.io.reading import RunFolderError
+from analysis.stages.analyse import PartialRun
 
 COMMANDS = {
-    "analyse": "analysis.analyse",
-    "report": "analysis.report",
-    "figures": "analysis.figures.run_figures",
-    "theory-figures": "analysis.figures.theory_figures",
-    "sweep": "analysis.sweep",
-    "sweep-figures": "analysis.figures.sweep_figures",
-    "hydro": "analysis.hydrodynamics",
-    "report-pages": "analysis.report_pages",
-    "stiff-limit": "analysis.stiff_limit",
-    "regimes": "analysis.regimes",
-    "convergence": "analysis.convergence",
-    "viscosity": "analysis.viscosity",
+    "analyse": "analysis.stages.analyse",
+    "report": "analysis.present.report",
+    "figures": "analysis.present.figures.run_figures",
+    "theory-figures": "analysis.present.figures.theory_figures",
+    "sweep": "analysis.stages.sweep",
+    "sweep-figures": "analysis.present.figures.sweep_figures",
+    "hydro": "analysis.models.hydrodynamics",
+    "report-pages": "analysis.present.report_pages",
+    "stiff-limit": "analysis.stages.stiff_limit",
+    "regimes": "analysis.measure.regimes",
+    "convergence": "analysis.stages.convergence",
+    "viscosity": "analysis.stages.viscosity",
 }
 
 
@@ -47,8 +49,6 @@ def main(argv=None) -> int:
               file=sys.stderr)
         return 2
     module = importlib.import_module(COMMANDS[argv[0]])
-    from analysis.analyse import PartialRun
-    from analysis.reading import RunFolderError
     try:
         result = module.main(argv[1:])
     # each names the file and what is wrong (a missing run.json, timeseries.csv, summary, ...)

@@ -23,11 +23,11 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.fields import CoarseGrainedFields
-from analysis.fourier import (GridFFT, grid_fft, gridded_flow_modes, longitudinal_transverse,
-                              mode_numbers, particle_modes)
-from analysis import structure
-from analysis.reading import read_frame
+from analysis.measure.fields import CoarseGrainedFields
+from analysis.measure.fourier import (GridFFT, grid_fft, gridded_flow_modes,
+                                      longitudinal_transverse, mode_numbers, particle_modes)
+from analysis.measure import structure
+from analysis.io.reading import read_frame
 from physics.gas import box_length
 
 GRIDS = (14, 16, 32, 64, 128, 256)   # 14²: the default grid at N = 400

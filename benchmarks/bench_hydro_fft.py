@@ -22,12 +22,13 @@ import time
 
 import numpy as np
 
-from analysis import fourier, hydrodynamics, theory
+from analysis.measure import fourier
+from analysis.models import hydrodynamics, theory
 from benchmarks.bench_fft import best_time, repay_frames
 
 SIZES = (100, 400, 1000, 4000)
 # the command line's τ_end = 1000 is out of reach at N = 4000: its shear state clusters out of
-# the transport table's packing fractions near τ = 600 (a ValueError from analysis/transport.py)
+# the transport table's packing fractions near τ = 600 (a ValueError from analysis/models/transport.py)
 TAU_END = 500.0
 
 

@@ -6,9 +6,9 @@
    3 timings, for every N on 1 and 2 ranks, all in one invocation, the rank counts interleaved
    per N (these shared machines vary ±25% and more between runs: compare the ratios).
 2. Analysis: what one dump costs in analysis/ on a synthetic frame of N disks (uniform
-   positions, Maxwellian velocities plus a k0 shear): reading the dump (analysis/reading.py),
-   CoarseGrainedFields, the gridded FFT modes (analysis/fourier.py, pyfftw), the exact particle
-   modes of the 24 smallest k, and fit_shear_state (analysis/shear_fits.py). Median of repeats.
+   positions, Maxwellian velocities plus a k0 shear): reading the dump (analysis/io/reading.py),
+   CoarseGrainedFields, the gridded FFT modes (analysis/measure/fourier.py, pyfftw), the exact particle
+   modes of the 24 smallest k, and fit_shear_state (analysis/fitting/shear_fits.py). Median of repeats.
 
     .venv/bin/python benchmarks/bench_scaling.py [--sizes 400 1600 6400 25600 100000]
         [--ranks 1 2] [--atom-steps 3e7] [--skip-sim] [--skip-analysis]
@@ -131,7 +131,7 @@ def simulation_table(sizes, ranks, atom_steps) -> str:
 # -------------------------------------------------------------------------------- analysis
 def synthetic_frame(N, phi=0.4, seed=3, scaled_amplitude=2.0):
     """Uniform positions and Maxwellian velocities (T = 1) plus a k0 shear u_x = A cos(k0 y)."""
-    from analysis.theory import box_length, thermal_speed
+    from analysis.models.theory import box_length, thermal_speed
     rng = np.random.default_rng(seed)
     L = float(box_length(N, phi))
     positions = rng.uniform(0.0, L, size=(N, 2))
@@ -164,10 +164,10 @@ def _median_seconds(function, repeats=ANALYSIS_REPEATS) -> float:
 
 
 def analysis_costs(N, workdir: Path) -> dict:
-    from analysis import fourier
-    from analysis.fields import CoarseGrainedFields
-    from analysis.shear_fits import fit_shear_state
-    from analysis.reading import read_frame
+    from analysis.measure import fourier
+    from analysis.measure.fields import CoarseGrainedFields
+    from analysis.fitting.shear_fits import fit_shear_state
+    from analysis.io.reading import read_frame
 
     positions, velocities, L = synthetic_frame(N)
     dump = write_dump(workdir / f"frame_{N}.dump", positions, velocities, L)

@@ -7,7 +7,7 @@ measures, in one run on one machine:
   collision (short runs to tau_short, several seeds; the restitution's error is exact), from one
   fit over both grids (joint_fit below): X = X0 + a kappa + b D, D the discrete collision's
   known cooling-rate error at (alpha, n_c, calibrate), fitted seed by seed;
-- for the settings in --long, the late-time E/T̄ and A/v̄0 at tau_long (analysis.analyse) over
+- for the settings in --long, the late-time E/T̄ and A/v̄0 at tau_long (analysis.stages.analyse) over
   seeds, against the stiffest long setting.
 Prints a Markdown table, writes trade.json and the plot error-vs-cost with its Pareto front.
 
@@ -37,9 +37,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from analysis.analyse import collision_rate, cooling_rate  # noqa: E402
-from analysis.convergence import OBSERVABLES, ConvergenceCheck  # noqa: E402
-from analysis.reading import read_timeseries  # noqa: E402
+from analysis.stages.analyse import collision_rate_ratio, cooling_rate_ratio  # noqa: E402
+from analysis.stages.convergence import OBSERVABLES, ConvergenceCheck  # noqa: E402
+from analysis.io.reading import read_timeseries  # noqa: E402
 from driver.settings import RunSettings  # noqa: E402
 
 GAS_OBSERVABLES = ("collision_rate", "cooling_rate")
@@ -81,8 +81,8 @@ def seed_values(check, calibrate, seeds, phi, alpha, window):
         for nc in check.steps_per_contact:
             series = [read_timeseries(check.run_folder(kappa, nc, seed)) for seed in seeds]
             out[(kappa, nc, calibrate)] = {
-                "collision_rate": np.array([collision_rate(ts, phi, window) for ts in series]),
-                "cooling_rate": np.array([cooling_rate(ts, alpha, window) for ts in series])}
+                "collision_rate": np.array([collision_rate_ratio(ts, phi, window) for ts in series]),
+                "cooling_rate": np.array([cooling_rate_ratio(ts, alpha, window) for ts in series])}
     return out
 
 
@@ -93,7 +93,7 @@ def joint_fit(values, alpha):
     Model: X = X0 + a kappa + b D, D = driver.discrete_collision.cooling_rate_error(alpha, n_c,
     calibrate), the relative cooling-rate error of the discrete collision (its mean restitution
     and its scatter over onset phases), known exactly per setting. Why not a b/n_c term per grid
-    (analysis.convergence): the calibrated dashpot's error goes as 1/n_c^2 (exact mean, phase
+    (analysis.stages.convergence): the calibrated dashpot's error goes as 1/n_c^2 (exact mean, phase
     scatter^2; -0.87/-0.18/-0.04 % at n_c 5/10/20, alpha 0.5), so b/n_c fitted on its n_c = 5, 10
     moves its limit by ~+0.5 %; the plain one's is not 1/n_c below n_c ~ 50 at alpha <= 0.7. D has
     the right shape for both, and the limit and the kappa slope are the same physics for both.
@@ -117,7 +117,7 @@ def joint_fit(values, alpha):
         r_mean, r_sem = resid.mean(axis=1), sem(resid)
         chi2 = float(np.sum((r_mean / r_sem) ** 2) / (len(settings) - 3))
         # a model that misses the data by more than the seed scatter widens its errors (as
-        # analysis.convergence.extrapolate does)
+        # analysis.stages.convergence.extrapolate does)
         widen = math.sqrt(max(chi2, 1.0))
         fits[name] = dict(value=x0, sem=float(sem(coef[0])), slope_kappa=float(coef[1].mean()),
                           slope_kappa_sem=float(sem(coef[1]) * widen), slope_D=float(coef[2].mean()),
@@ -133,7 +133,7 @@ def joint_fit(values, alpha):
 
 def long_runs(base, settings, seeds, tau_long, out):
     """E/T̄ and A/v̄0 at tau_long per (kappa, n_c, calibrate), mean and sem over seeds."""
-    from analysis.analyse import analyse_run
+    from analysis.stages.analyse import analyse_run
     from driver.run import CoolingRun
     rows = []
     for kappa, nc, calibrate in settings:
@@ -237,7 +237,7 @@ def main() -> int:
                 row[name + "_error"], row[name + "_error_sem"] = d["error"], d["error_sem"]
                 row[name + "_raw_error"], row[name + "_raw_error_sem"] = d["raw_error"], d["raw_error_sem"]
                 row["discrete_cooling_error"] = d["D"]
-                # the per-grid b/n_c fit of analysis.convergence, kept for comparison
+                # the per-grid b/n_c fit of analysis.stages.convergence, kept for comparison
                 lim = check.limits[name]["value"]
                 row[name + "_grid_fit_error"] = r[name + "_distance"] / lim
             rows.append(row)
@@ -297,7 +297,7 @@ def plot(rows, stem):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from analysis.figures.style import save_figure
+    from analysis.present.figures.style import save_figure
     fig, ax = plt.subplots(figsize=(6, 4.2))
     for calibrate, marker in ((False, "o"), (True, "s")):
         sel = [r for r in rows if r["calibrate"] == calibrate]

@@ -4,7 +4,7 @@ The equal-accuracy comparison with pair_style granular (bench_equal_accuracy.py)
 function: the time-step error of the cooling rate per collision is (1 - <e^2>)/(1 - alpha^2) - 1
 over onset phases. Here the plain and the calibrated dashpot run the same initial states (N = 400,
 phi = 0.4, alpha = 0.85, same kappa and n_c, tau 0-6); the ratio of their cooling rates per
-collision (analysis.convergence, window tau 1-6) must be the ratio the function predicts, within
+collision (analysis.stages.convergence, window tau 1-6) must be the ratio the function predicts, within
 its standard error over seeds. Pairing cancels most of the seed-to-seed scatter of the state.
 
     .venv/bin/python benchmarks/check_cooling_rate_error.py [--steps-per-contact 5] [--seeds 64]
@@ -23,8 +23,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from analysis.analyse import collision_rate, cooling_rate  # noqa: E402
-from analysis.reading import read_timeseries  # noqa: E402
+from analysis.stages.analyse import collision_rate_ratio, cooling_rate_ratio  # noqa: E402
+from analysis.io.reading import read_timeseries  # noqa: E402
 from driver.discrete_collision import cooling_rate_error  # noqa: E402
 from driver.run import CoolingRun  # noqa: E402
 from driver.settings import RunSettings  # noqa: E402
@@ -41,8 +41,8 @@ def paired_rates(nc: int, kappa: float, seeds, out: Path) -> dict:
             folder = out / f"cal{int(cal)}_seed{seed}"
             CoolingRun(s, folder, progress_seconds=1e9, plugin_changed="restart").compute()
             ts = read_timeseries(folder)
-            rates[(cal, "cooling")].append(cooling_rate(ts, ALPHA))
-            rates[(cal, "collision")].append(collision_rate(ts, PHI))
+            rates[(cal, "cooling")].append(cooling_rate_ratio(ts, ALPHA))
+            rates[(cal, "collision")].append(collision_rate_ratio(ts, PHI))
         print(f"  seed {seed} done", file=sys.stderr, flush=True)
     return {key: np.asarray(v) for key, v in rates.items()}
 

@@ -1,4 +1,4 @@
-"""A small measured stability diagram: for each α at one φ, the auto-N sizes (analysis/regimes.py)
+"""A small measured stability diagram: for each α at one φ, the auto-N sizes (analysis/measure/regimes.py)
 run with the fast preset, each classified (means over its last two dumps, τ_end·0.75 and τ_end)
 beside the theory's regime.
 
@@ -24,8 +24,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from analysis import regimes, structure, theory  # noqa: E402
-from analysis.reading import read_frames  # noqa: E402
+from analysis.measure import regimes, structure  # noqa: E402
+from analysis.models import theory
+from analysis.io.reading import read_frames  # noqa: E402
 
 FAST_PRESET = {"kappa": 0.02, "steps_per_contact": 5, "calibrate": "yes"}
 TAU_SCALE = 41.6          # tau_end·γ0: 600 at α = 0.85
@@ -70,7 +71,7 @@ def growth_table(out, N, phi, alpha, seeds, tau_end, n_shells=4, dump_every=5.0)
     over the same frames."""
     import numpy as np
 
-    from analysis import fits
+    from analysis.fitting import fits
 
     dumps = np.arange(0.0, tau_end + 1e-9, dump_every)
     histories, cpu = [], 0.0

@@ -3,8 +3,8 @@ simulations use (box size, Enskog collision frequency, contact value, Haff's γ0
 
 Imported by the driver, the analysis and the benchmarks; it imports nothing of theirs. The
 theory proper (transport coefficients, linear stability, the Landau–Ginzburg state) stays in
-analysis/theory.py, which builds on this package. An edit here reruns the simulations in the
-pipeline (workflow/rules/simulate.smk tracks these files); an edit to analysis/theory.py does not.
+analysis/models/theory.py, which builds on this package. An edit here reruns the simulations in the
+pipeline (workflow/rules/simulate.smk tracks these files); an edit to analysis/models/theory.py does not.
 
     physics.units   σ = m = T0 = 1, d = 2
     physics.checks  the allowed ranges of d, α, φ and positive quantities (ValueError naming them)

@@ -10,6 +10,7 @@ tests, each typed once here (formats: ARCHITECTURE.md):
     write_atomic, write_json_atomic     tmp + fsync + rename: a reader sees the old file or the
                                         new one, never a partial one
     positions_in_box(positions, L, n_min)  (N, 2) float64 wrapped into [0, L), L > 0 finite
+    requires_compute                    the guard of a result read before compute()
     DIAMETER, MASS, T0, DIMENSION       the units, re-exported from physics.units
 
 It sits at the bottom beside physics.units and imports nothing of driver/ or analysis/
@@ -18,6 +19,7 @@ It sits at the bottom beside physics.units and imports nothing of driver/ or ana
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -159,3 +161,16 @@ def positions_in_box(positions, L, n_min: int = 1):
     wrapped = np.mod(positions, L)
     wrapped[wrapped >= L] -= L  # np.mod(-1e-17, L) rounds to L
     return wrapped, L
+
+
+def requires_compute(method):
+    """The freud-style guard of a computed result: `method` (under @property, the property)
+    raises one RuntimeError naming the class and itself when read before compute(). The class
+    sets `self._computed = True` at the end of its compute()."""
+    @functools.wraps(method)
+    def guarded(self, *args, **kwargs):
+        if not getattr(self, "_computed", False):
+            raise RuntimeError(f"{type(self).__name__}.{method.__name__} is read before "
+                               f"compute(): call {type(self).__name__}.compute(...) first")
+        return method(self, *args, **kwargs)
+    return guarded

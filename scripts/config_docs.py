@@ -50,12 +50,12 @@ def _description(spec: dict) -> str:
 
 
 def _auto_default(key: str):
-    """The default of one auto_N key: analysis/regimes.py auto_sizes' (its one source)."""
+    """The default of one auto_N key: analysis/measure/regimes.py auto_sizes' (its one source)."""
     import inspect
 
     if str(ROOT) not in sys.path:
         sys.path.insert(0, str(ROOT))
-    from analysis import regimes
+    from analysis.measure import regimes
 
     return inspect.signature(regimes.auto_sizes).parameters[key].default
 
@@ -80,7 +80,7 @@ def _rows(properties: dict, defaults: dict, prefix: str = ""):
 
 
 # How scenes are laid out and summarised (the pipeline's contract, workflow/rules/common.smk and
-# analysis/sweep.py; ARCHITECTURE.md).
+# analysis/stages/sweep.py; ARCHITECTURE.md).
 SCENES_TEXT = [
     "Without `scenes:` the config is one scene (top-level phi, alpha, N) and its runs are in",
     "`<results>/runs/N<N>/seed<seed>/`. With it, scene `phi<phi>_alpha<alpha>` keeps its runs in",
@@ -95,11 +95,11 @@ SCENES_TEXT = [
     "",
     "`N: auto` (top level or per scene) takes the sizes from the theory: with N_shear, N_heat the",
     "sizes at which k0 = 2π/L equals k*_perp and k*_H at the scene's (phi, alpha), and the margin",
-    "m = K_MARGIN in k0 (analysis/regimes.py), `auto_N.n_inside` sizes spaced geometrically over",
+    "m = K_MARGIN in k0 (analysis/measure/regimes.py), `auto_N.n_inside` sizes spaced geometrically over",
     "[N_shear m², N_heat / m²], `n_above` over [N_min, N_shear / m²] and `n_below` over",
     "[N_heat m², N_max]; N_max is the cost bound. The sizes are printed when the pipeline plans;",
     "sizes an interval cannot hold are left out (and said), a scene with none inside the window",
-    "is refused. Rule and its tests: `analysis/regimes.py` `auto_sizes`, `tests/test_regimes.py`.",
+    "is refused. Rule and its tests: `analysis/measure/regimes.py` `auto_sizes`, `tests/test_regimes.py`.",
 ]
 
 

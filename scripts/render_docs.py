@@ -67,8 +67,8 @@ def finite(x) -> bool:
 
 def plus_minus(entry) -> str:
     """A seed mean ± its standard error as every page and the closing note show it
-    (analysis.report.format_mean_sem)."""
-    from analysis.report import format_mean_sem
+    (analysis.present.report.format_mean_sem)."""
+    from analysis.present.report import format_mean_sem
     return format_mean_sem((entry or {}).get("mean"), (entry or {}).get("sem"))
 
 
@@ -119,7 +119,7 @@ def headline(summary: dict) -> str:
 
 def stiff_limit_table(summary: dict) -> str:
     """`python -m analysis stiff-limit --table` of the summary, as that command prints it."""
-    from analysis.stiff_limit import _nan_for_null, format_table
+    from analysis.stages.stiff_limit import _nan_for_null, format_table
 
     return "```\n" + format_table(_nan_for_null(summary["stiff_limit"])) + "\n```\n"
 

@@ -215,7 +215,7 @@ def _smooth_step(tau, centre=80.0, width=12.0):
 
 def _theory_history(tau_fine):
     """ln T̄, E/T̄ and t on a fine τ grid, from the theory's rates."""
-    from analysis import theory
+    from analysis.models import theory
 
     N, PHI, ALPHA = THEORY_RUN.N, THEORY_RUN.phi, THEORY_RUN.alpha
     g0 = theory.gamma0(ALPHA)
@@ -244,7 +244,8 @@ def _stratified_y(rng, L, k0, theta, epsilon, n):
 def write_theory_run(path, seed=3):
     """A run folder in the ARCHITECTURE.md formats that follows the theory's laws
     (``TheoryRunPlan``); the planted late-state truth in ``path / THEORY_RUN.planted_file``."""
-    from analysis import growth_fits, theory
+    from analysis.fitting import growth_fits
+    from analysis.models import theory
 
     plan = THEORY_RUN
     N, PHI, ALPHA, THETA, EPSILON = plan.N, plan.phi, plan.alpha, plan.theta, plan.epsilon
@@ -390,8 +391,8 @@ def gathered_state(lmp):
 
 
 def lammps_gas_settings(N, phi, alpha, kappa=0.01, steps_per_contact=10):
-    """The settings analysis.viscosity.rebuild takes for an N-disk gas at φ, α, κ."""
-    from analysis import theory
+    """The settings analysis.stages.viscosity.rebuild takes for an N-disk gas at φ, α, κ."""
+    from analysis.models import theory
 
     L_box = float(theory.box_length(N, phi))
     omega = float(theory.collision_frequency(phi, 1.0))
@@ -415,7 +416,7 @@ def lattice_gas(rng, settings, T=1.0):
 def shear_wave_gas(seed, settings, amplitude=1.5):
     """A gas with the wave A v̄0 cos(k0 y) after ~10 collisions per particle (the lattice's
     structure relaxed), run in LAMMPS: (positions, velocities). Elastic when settings' α is 1."""
-    from analysis import viscosity
+    from analysis.stages import viscosity
 
     positions, velocities = lattice_gas(np.random.default_rng(seed), settings)
     k0 = 2 * np.pi / settings["L"]

@@ -1,4 +1,4 @@
-"""Tests of analysis/analyse.py on a synthetic run folder that follows the theory's laws:
+"""Tests of analysis/stages/analyse.py on a synthetic run folder that follows the theory's laws:
 conftest's ``write_theory_run`` (what it plants: conftest's ``TheoryRunPlan``).
 Every check is "within 3 standard errors of the planted (= theory) value" unless stated.
 """
@@ -12,7 +12,9 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from analysis import analyse, growth_fits, theory
+from analysis.fitting import growth_fits
+from analysis.models import theory
+from analysis.stages import analyse
 from conftest import THEORY_RUN, lammps_gas_settings, shear_wave_gas, write_theory_run
 
 N, PHI, ALPHA = THEORY_RUN.N, THEORY_RUN.phi, THEORY_RUN.alpha
@@ -111,7 +113,7 @@ def test_growth_rates(analysed):
     for kj, z, z_sem in zip(fit.k, fit.z, fit.z_sem):
         assert abs(z - theory.z_perp(kj, PHI, ALPHA)) < n_sigma * z_sem, (kj, z, z_sem)
     assert within(fit.gamma0.as_dict(), theory.gamma0(ALPHA), n_sigma)
-    assert within(fit.D_perp.as_dict(), theory.D_perp(PHI), n_sigma)
+    assert within(fit.D_perp.as_dict(), theory.D_perp_enskog(PHI), n_sigma)
 
 
 def test_cli_writes_json(analysed):
@@ -126,7 +128,7 @@ def test_viscosity_group_entries_from_a_lammps_gas():
     # the measured-viscosity group on two "late dumps" of a real (elastic, shear-wave) LAMMPS
     # gas: every key in the analysis.json format, the decay-rate D⊥ as its reference
     pytest.importorskip("lammps")
-    from analysis.reading import Frame
+    from analysis.io.reading import Frame
 
     settings = lammps_gas_settings(400, 0.4, 1.0)
     frames = [Frame(*shear_wave_gas(seed, settings), ids=np.arange(1, 401),
@@ -304,7 +306,7 @@ def test_regime_history_of_every_dump(tmp_path):
 def test_coarsening_exponents_of_planted_laws():
     # ξ ∝ τ^½, ℓ ∝ τ^0.3, T̄ ∝ t^−3/2 at 12 dumps, E ∝ τ^−1 in the timeseries: each exponent
     # exact (no noise: 1e-9), its window the late records, its prediction beside it
-    from analysis import coarsening
+    from analysis.measure import coarsening
     tau = np.geomspace(10, 2000, 12)
     t = tau ** 1.5
     history = {"tau": tau.tolist(), "t": t.tolist(), "xi": (3 * tau ** 0.5).tolist(),

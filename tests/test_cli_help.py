@@ -72,8 +72,9 @@ def problems(parser: argparse.ArgumentParser) -> list[str]:
     return out
 
 
-# the pipeline's figure commands beside the subcommands (python -m analysis.figures.<module>)
-PIPELINE_MODULES = ("analysis.figures.stiff_limit_figures", "analysis.figures.diagram_figures")
+# the figure commands beside the subcommands (python -m analysis.present.figures.<module>)
+PIPELINE_MODULES = tuple(f"analysis.present.figures.{name}" for name in (
+    "stiff_limit_figures", "diagram_figures", "convergence_figures"))
 
 
 @pytest.mark.parametrize("module", sorted(COMMANDS.values()) + list(PIPELINE_MODULES))

@@ -1,4 +1,4 @@
-"""Tests of analysis/clock_fits.py on synthetic collision clocks (t, τ) with planted rates.
+"""Tests of analysis/fitting/clock_fits.py on synthetic collision clocks (t, τ) with planted rates.
 
 Tolerances: single fits must land within 3 standard errors of the planted value (a 0.3%
 two-sided miss rate per check for Gaussian estimates). Calibration checks compare, over 200
@@ -11,7 +11,7 @@ import numpy as np
 import numpy.testing as npt
 import pytest
 
-from analysis import clock_fits
+from analysis.fitting import clock_fits
 from conftest import N_REPETITIONS, assert_calibrated, assert_within_sigmas
 
 
@@ -82,10 +82,10 @@ def test_initial_collision_frequency_recovers_omega0_and_is_calibrated():
 def test_collision_rate_of_a_linear_clock():
     t = np.array([0.0, 1.0, 1.0, 3.0])
     tau = np.array([0.0, 2.0, 2.0, 6.0])
-    tau_mid, omega = clock_fits.collision_rate(t, tau)
+    tau_mid, omega = clock_fits.collision_frequency_series(t, tau)
     npt.assert_allclose(omega, [2.0, 2.0])
     npt.assert_allclose(tau_mid, [1.0, 4.0])
-    tau_mid, omega = clock_fits.collision_rate(t, tau, min_dtau=5.0)  # merged into one interval
+    tau_mid, omega = clock_fits.collision_frequency_series(t, tau, min_dtau=5.0)  # merged into one interval
     npt.assert_allclose(omega, [2.0])
 
 

@@ -1,4 +1,4 @@
-"""Tests of analysis/coarsening.py: ξ from the transverse velocity structure factor of planted
+"""Tests of analysis/measure/coarsening.py: ξ from the transverse velocity structure factor of planted
 flows with a known spectrum, ℓ from S(k) of planted clusters, the power-law exponents of
 planted laws."""
 import math
@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis import coarsening, fourier, structure
+from analysis.measure import coarsening, fourier, structure
 from conftest import homogeneous_gas, planted_clusters
 
 PHI = 0.4

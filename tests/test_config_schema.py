@@ -173,7 +173,7 @@ def test_schema_ranges_are_the_drivers():
 def test_the_smallest_N_is_the_analysis_minimum():
     # every key holding a number of disks refuses what the per-run analysis cannot serve (N = 3,
     # 5, 7 used to run and analyse, then the figures crashed): one number, the shear fit's
-    from analysis.shear_fits import MIN_PARTICLES
+    from analysis.fitting.shear_fits import MIN_PARTICLES
     schema = yaml.safe_load(Path(SCHEMA).read_text())
     props = schema["properties"]
     sizes = [props["N"]["items"], schema["$defs"]["scene"]["properties"]["N"]["items"],

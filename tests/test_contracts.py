@@ -148,3 +148,36 @@ GOLDEN_DUMP = {"tests/test_reading.py"}     # a dump as literal bytes: the reade
 ])
 def test_each_contract_is_typed_once(pattern, allowed):
     assert [hit for hit in _project_lines(pattern) if hit.split(":")[0] not in allowed] == []
+
+
+# ---------------------------------------------------------------- the computed-result guard
+def test_a_result_read_before_compute_names_the_class_and_the_property():
+    class Measure:
+        def compute(self):
+            self._computed = True
+            return self
+
+        @property
+        @contracts.requires_compute
+        def value(self):
+            return 42
+
+    with pytest.raises(RuntimeError, match=r"^Measure\.value is read before compute\(\): "
+                                           r"call Measure\.compute\(\.\.\.\) first$"):
+        Measure().value
+    assert Measure().compute().value == 42
+
+
+@pytest.mark.parametrize("make, read", [
+    ("analysis.measure.fields:CoarseGrainedFields()", "T_bar"),
+    ("analysis.measure.fourier:GridFFT(8)", "spectrum"),
+    ("analysis.models.rheology:UniformShearRheology(0.85, 0.4)", "reduced_viscosity"),
+    ("analysis.stages.viscosity:ShearViscosity()", "windows"),
+    ("analysis.stages.sweep:SizeSweep()", "summary"),
+])
+def test_every_computed_class_uses_the_one_guard(make, read):
+    import importlib
+    module, expression = make.split(":")
+    instance = eval(expression, vars(importlib.import_module(module)))
+    with pytest.raises(RuntimeError, match=rf"^{type(instance).__name__}\.{read} is read before"):
+        getattr(instance, read)

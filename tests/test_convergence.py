@@ -8,9 +8,9 @@ import pytest
 from numpy.testing import assert_allclose
 
 from physics.gas import collision_frequency, gamma0
-from analysis.analyse import collision_rate, cooling_rate
-from analysis.convergence import ConvergenceCheck, extrapolate
-from analysis.reading import read_timeseries
+from analysis.stages.analyse import collision_rate_ratio, cooling_rate_ratio
+from analysis.stages.convergence import ConvergenceCheck, extrapolate
+from analysis.io.reading import read_timeseries
 from driver.settings import RunSettings
 
 
@@ -29,14 +29,14 @@ def haff_series(alpha, phi, rate_factor=1.0, cool_factor=1.0, n=400):
 def test_measurements_recover_planted_rates(rate, cool):
     ts = haff_series(0.85, 0.4, rate, cool)
     # trapezoid error of ∫ sqrt(E) dt on 400 points is O(h^2) ~ 1e-6 relative
-    assert_allclose(collision_rate(ts, 0.4, (1.0, 20.0)), rate, rtol=1e-5)
-    assert_allclose(cooling_rate(ts, 0.85, (1.0, 20.0)), cool, rtol=1e-10)
+    assert_allclose(collision_rate_ratio(ts, 0.4, (1.0, 20.0)), rate, rtol=1e-5)
+    assert_allclose(cooling_rate_ratio(ts, 0.85, (1.0, 20.0)), cool, rtol=1e-10)
 
 
 def test_window_too_short_is_refused():
     ts = haff_series(0.85, 0.4)
     with pytest.raises(ValueError, match="window"):
-        cooling_rate(ts, 0.85, (30.0, 40.0))
+        cooling_rate_ratio(ts, 0.85, (30.0, 40.0))
 
 
 def test_extrapolation_recovers_planted_limit():
@@ -70,8 +70,6 @@ def test_tiny_grid_end_to_end(tmp_path):
                              window=(0.5, 4.0), tolerance=0.05, out=tmp_path).compute(progress=None)
     check.write()
     assert (tmp_path / "convergence.json").exists()
-    assert (tmp_path / "convergence.png").stat().st_size > 0
-    assert (tmp_path / "convergence.pdf").stat().st_size > 0
     assert len(check.table) == 4
     for row in check.table:
         # the discrete restitution at 10-20 steps per contact is within 0.5% of alpha (kernel)
@@ -85,7 +83,7 @@ def test_tiny_grid_end_to_end(tmp_path):
 @pytest.mark.parametrize("d, err, expected", [(0.002, 0.001, "within"), (0.05, 0.01, "beyond"),
                                               (0.012, 0.005, "unresolved"), (-0.05, 0.01, "beyond")])
 def test_classify_against_tolerance(d, err, expected):
-    from analysis.convergence import classify
+    from analysis.stages.convergence import classify
     assert classify(d, err, 0.01) == expected
 
 
@@ -107,7 +105,7 @@ def test_restitution_of_a_run_from_an_older_driver(tmp_path):
     # t_c = 1 gives the value the run's pair style published, to the 9 digits it is reported to
     import json
 
-    from analysis.convergence import discrete_restitution_of_run
+    from analysis.stages.convergence import discrete_restitution_of_run
     from driver.run import CoolingRun
     settings = RunSettings(N=30, phi=0.3, tau_end=0.2, dump_tau=(), calibrate=True,
                            steps_per_contact=7, kappa=0.03)
@@ -125,8 +123,6 @@ def test_convergence_json_writes_nan_as_null(tmp_path, monkeypatch):
     # as the bare word NaN); the project's encoder writes null (physics/contracts.py)
     import json
 
-    from analysis import convergence
-    monkeypatch.setattr(convergence, "plot", lambda check, path: None)
     monkeypatch.setattr(ConvergenceCheck, "format_table", lambda self: "")
     check = ConvergenceCheck(RunSettings(N=50, tau_end=2.0), window=(0.5, 2.0), out=tmp_path)
     check.table = [{"kappa": 0.02, "collision_rate": 1.0, "collision_rate_sem": math.nan}]

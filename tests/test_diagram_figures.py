@@ -1,4 +1,4 @@
-"""analysis/figures/diagram_figures.py: the stability diagram from summary.json "scenes"
+"""analysis/present/figures/diagram_figures.py: the stability diagram from summary.json "scenes"
 (synthetic entries, so what each panel must show is known)."""
 import json
 
@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from analysis import regimes, theory
-from analysis.figures import diagram_figures as dg
-from analysis.figures.style import plt
+from analysis.measure import regimes
+from analysis.models import theory
+from analysis.present.figures import diagram_figures as dg
+from analysis.present.figures.style import plt
 from conftest import text_overlaps
 
 

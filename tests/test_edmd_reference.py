@@ -1,9 +1,9 @@
 """The event-driven hard-disk reference (benchmarks/edmd_reference.py, benchmarks/edmd/edmd.cpp).
 
-Validated against the formulas the project checks its runs with (analysis.analyse, on the
+Validated against the formulas the project checks its runs with (analysis.stages.analyse, on the
 reference's records): the cooling rate per collision −d ln E/dτ over Haff's (1 − α²)/2
 (analyse.cooling_rate) and the collision rate over Enskog's (analyse.collision_rate), both 1 for
-inelastic hard disks, over the project's early window (analysis.windows.EARLY_RATES_WINDOW).
+inelastic hard disks, over the project's early window (analysis.measure.windows.EARLY_RATES_WINDOW).
 Tolerance: 3 standard errors of the mean over SEEDS seeds (their scatter; ~0.01 each here) plus
 COOLING_TOLERANCE_BIAS for the cooling rate: the Maxwellian start relaxes to the homogeneous
 cooling state's non-Gaussian distribution (a2 ~ 0.01 at α = 0.85, a ~0.5 % change of the rate),
@@ -33,15 +33,15 @@ def _state(folder, seed):
 
 
 def test_reference_cools_at_haff_rate_and_collides_at_enskog_rate(reference):
-    from analysis.analyse import collision_rate, cooling_rate
-    from analysis.windows import EARLY_RATES_WINDOW
+    from analysis.stages.analyse import collision_rate_ratio, cooling_rate_ratio
+    from analysis.measure.windows import EARLY_RATES_WINDOW
     from benchmarks.edmd_reference import run
     exe, folder = reference
     cooling, colliding = [], []
     for seed in SEEDS:
         rows, _ = run(exe, _state(folder, seed), ALPHA, EARLY_RATES_WINDOW[1] + 1, 0.05)
-        cooling.append(cooling_rate(rows, ALPHA))
-        colliding.append(collision_rate(rows, 0.4))
+        cooling.append(cooling_rate_ratio(rows, ALPHA))
+        colliding.append(collision_rate_ratio(rows, 0.4))
     for name, values in (("cooling", cooling), ("collision", colliding)):
         sem = np.std(values, ddof=1) / np.sqrt(len(values))
         assert abs(np.mean(values) - 1.0) < 3 * sem + BIAS, (name, np.mean(values), sem)

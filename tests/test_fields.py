@@ -1,4 +1,4 @@
-"""analysis/fields.py: coarse-grained n, u, T and profiles on synthetic gases with planted fields.
+"""analysis/measure/fields.py: coarse-grained n, u, T and profiles on synthetic gases with planted fields.
 
 Error model: velocities are Gaussian, so T̄ · (d · dof) / T is χ² with d · dof degrees of freedom
 and SE(T̄) = T sqrt(2 / (d · dof)); a mean of N_s values of one velocity component has SE
@@ -9,9 +9,9 @@ import numpy as np
 import numpy.testing as npt
 import pytest
 
-from analysis.fields import (DEFAULT_CELL_SIDE, CoarseGrainedFields, T_bar_versus_cell_size,
-                             shear_temperature_bias)
-from analysis.theory import thermal_speed
+from analysis.measure.fields import (DEFAULT_CELL_SIDE, CoarseGrainedFields,
+                                     T_bar_versus_cell_size, shear_temperature_bias)
+from analysis.models.theory import thermal_speed
 from physics.contracts import DIMENSION
 
 L = 28.025

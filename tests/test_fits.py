@@ -1,4 +1,4 @@
-"""Tests of analysis/fits.py (block-mean line, exponential law, t^-2 tail) on synthetic data
+"""Tests of analysis/fitting/fits.py (block-mean line, exponential law, t^-2 tail) on synthetic data
 with planted answers.
 
 Tolerances: single fits must land within 3 standard errors of the planted value (a 0.3%
@@ -12,7 +12,7 @@ import numpy as np
 import numpy.testing as npt
 import pytest
 
-from analysis import fits
+from analysis.fitting import fits
 from conftest import N_REPETITIONS, assert_calibrated, assert_within_sigmas
 
 

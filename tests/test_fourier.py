@@ -1,4 +1,4 @@
-"""analysis/fourier.py: particle sums, planned grid FFTs, longitudinal/transverse split.
+"""analysis/measure/fourier.py: particle sums, planned grid FFTs, longitudinal/transverse split.
 
 Cell-assignment error (bound used below): with δ_j the offset of particle j from its cell centre,
 uniform in the cell, E[e^{−i k·δ}] = W(k) = sinc(k_x h/2) sinc(k_y h/2), 1 − W ≤ (|k| h)²/24.
@@ -12,10 +12,11 @@ import numpy as np
 import numpy.testing as npt
 import pytest
 
-from analysis import fourier
-from analysis.fields import CoarseGrainedFields
-from analysis.fourier import (GridFFT, LineFFT, grid_fft, gridded_flow_modes, line_fft,
-                              longitudinal_transverse, mode_numbers, particle_modes, wavevectors)
+from analysis.measure import fourier
+from analysis.measure.fields import CoarseGrainedFields
+from analysis.measure.fourier import (GridFFT, LineFFT, grid_fft, gridded_flow_modes, line_fft,
+                                      longitudinal_transverse, mode_numbers, particle_modes,
+                                      wavevectors)
 
 L = 28.025
 

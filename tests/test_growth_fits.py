@@ -1,4 +1,4 @@
-"""Tests of analysis/growth_fits.py on synthetic mode-power histories with planted growth
+"""Tests of analysis/fitting/growth_fits.py on synthetic mode-power histories with planted growth
 rates.
 
 Tolerance: single fits must land within 3 standard errors of the planted value (a 0.3%
@@ -9,7 +9,7 @@ import numpy as np
 import numpy.testing as npt
 import pytest
 
-from analysis import growth_fits
+from analysis.fitting import growth_fits
 from conftest import assert_within_sigmas
 
 

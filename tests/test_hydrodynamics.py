@@ -1,4 +1,4 @@
-"""analysis.hydrodynamics: the 1D granular Navier–Stokes solver of the shear state.
+"""analysis.models.hydrodynamics: the 1D granular Navier–Stokes solver of the shear state.
 
 Checked: its linearisation about the cooling state is theory.py's hydrodynamic matrix (the
 dispersion relations of fig 1), Haff's law and its real time for the homogeneous state,
@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from analysis import fourier
-from analysis import hydrodynamics as hy
-from analysis import theory
-from analysis import transport as tr
+from analysis.measure import fourier
+from analysis.models import hydrodynamics as hy
+from analysis.models import theory
+from analysis.models import transport as tr
 
 PHI, ALPHA = 0.4, 0.85
 
@@ -67,7 +67,7 @@ def test_garzo_dufty_shear_mode_uses_its_own_viscosity_and_cooling():
     scene = hy.Scene(N=400, phi=PHI, alpha=ALPHA)
     k = 2 * scene.k0
     expected = (0.5 * tr.cooling_rate_per_collision(PHI, ALPHA)
-                - tr.D_perp(PHI, ALPHA) * k ** 2)
+                - tr.D_perp_of_model(PHI, ALPHA) * k ** 2)
     found = jacobian_eigenvalues(hy.ShearHydrodynamics(scene), 2)
     assert np.sum(np.abs(found - expected) < 1e-7) == 2
 

@@ -291,7 +291,7 @@ def test_test_config_end_to_end_then_nothing_to_do_and_resume(tmp_path):
     results = tmp_path / "results" / "test"
 
     summary = json.loads((results / "summary.json").read_text())
-    from analysis.sweep import QUANTITIES
+    from analysis.stages.sweep import QUANTITIES
     assert [run["N"] for run in summary["runs"]] == [30, 60]
     for run in summary["runs"]:
         assert run["seeds"] == [1, 2]
@@ -473,7 +473,7 @@ def test_bad_scene_is_refused_naming_the_parameter(tmp_path, override, message):
 
 
 def test_N_auto_plans_the_theory_sizes(tmp_path):
-    from analysis import regimes
+    from analysis.measure import regimes
 
     auto = tmp_path / "auto.yaml"
     auto.write_text("N: auto\nfigure_runs: []\nauto_N: {n_inside: 2, n_above: 1, n_below: 1, "
@@ -493,7 +493,7 @@ def test_two_scenes_end_to_end(tmp_path):
     """config/test_scenes.yaml over config/test.yaml: a listed N at α 0.85 and N: auto at α 0.5
     with its own accuracy; the scenes layout, one summary.json with the scenes contract, the
     diagram figure; then nothing to do (seconds of simulation)."""
-    from analysis import regimes
+    from analysis.measure import regimes
 
     result = snakemake(tmp_path, "--profile", str(ROOT / "profiles" / "local"), *SCENES_CONFIG,
                        timeout=900)

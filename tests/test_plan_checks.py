@@ -70,7 +70,7 @@ def whole_figure(stem):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from analysis.figures.style import save_figure
+    from analysis.present.figures.style import save_figure
     fig = plt.figure(figsize=(1, 1))
     paths = save_figure(fig, stem)
     plt.close(fig)

@@ -1,4 +1,4 @@
-"""analysis/reading.py: run folders and LAMMPS dumps (ARCHITECTURE.md formats)."""
+"""analysis/io/reading.py: run folders and LAMMPS dumps (ARCHITECTURE.md formats)."""
 
 import json
 
@@ -6,8 +6,8 @@ import numpy as np
 import numpy.testing as npt
 import pytest
 
-from analysis.reading import (Frame, read_frame, read_frames, read_settings, read_timeseries,
-                              wrap_into_box)
+from analysis.io.reading import (Frame, read_frame, read_frames, read_settings, read_timeseries,
+                                 wrap_into_box)
 from physics.contracts import TIMESERIES_COLUMNS
 
 FLOAT32_REL = 2.0**-24  # float32 round-to-nearest: relative error <= half an ulp
@@ -155,7 +155,7 @@ def test_missing_files_are_named(tmp_path):
 
 # --- a run folder against its run.json; read errors name the file (issue 10, case 8) ---------
 
-from analysis.reading import RunFolderError, partial_reasons  # noqa: E402
+from analysis.io.reading import RunFolderError, partial_reasons  # noqa: E402
 
 
 def test_a_complete_run_has_no_partial_reasons(synthetic_run):

@@ -1,4 +1,4 @@
-"""Tests of analysis/regimes.py: the auto-N rule, the theory's regimes, the measured classifier
+"""Tests of analysis/measure/regimes.py: the auto-N rule, the theory's regimes, the measured classifier
 on synthetic states (a homogeneous gas, planted clusters, a planted shear flow)."""
 import math
 
@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from analysis import regimes, shear_fits, structure, theory
+from analysis.fitting import shear_fits
+from analysis.measure import regimes, structure
+from analysis.models import theory
 from conftest import homogeneous_gas, planted_clusters
 
 PHI = 0.4
@@ -244,7 +246,7 @@ def plant_clusters_in_first_dump(run):
 
 
 def test_regime_history_of_a_run_folder_sees_clusters_that_dissolved(synthetic_run):
-    from analysis import reading
+    from analysis.io import reading
     plant_clusters_in_first_dump(synthetic_run)
     history = regimes.regime_history(reading.read_frames(synthetic_run.path))
     assert [(h["tau"], h["regime"]) for h in history] == [(1.0, "clusters"), (2.0, "shear")]

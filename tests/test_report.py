@@ -1,10 +1,11 @@
-"""Tests of analysis/report.py: the measured-versus-theory table of one run."""
+"""Tests of analysis/present/report.py: the measured-versus-theory table of one run."""
 
 import json
 
 import pytest
 
-from analysis import analyse, report
+from analysis.stages import analyse
+from analysis.present import report
 from conftest import write_theory_run
 
 

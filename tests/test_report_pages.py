@@ -1,4 +1,4 @@
-"""Tests of analysis/report_pages.py: the report's summary and provenance pages, and the
+"""Tests of analysis/present/report_pages.py: the report's summary and provenance pages, and the
 pipeline's closing note."""
 
 import html
@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from analysis import report_pages
+from analysis.present import report_pages
 from conftest import write_theory_run
 
 
@@ -37,7 +37,7 @@ def test_summary_and_provenance_pages(run_dir):
 
 
 def test_tail_window_starts_are_read_from_the_runs(run_dir):
-    from analysis.report import load_or_analyse
+    from analysis.present.report import load_or_analyse
     analysis, _ = load_or_analyse(run_dir)
     N = json.loads((run_dir / "run.json").read_text())["N"]
     assert report_pages.tail_window_starts([run_dir]) == {N: analysis["t_e"]["window"][0]}

@@ -1,4 +1,4 @@
-"""analysis.rheology: the non-Newtonian USF rheology of inelastic hard disks (BGK-type model of
+"""analysis.models.rheology: the non-Newtonian USF rheology of inelastic hard disks (BGK-type model of
 the Enskog kinetic stress). Each coefficient of the closure against a limit: Navier–Stokes
 (a* → 0, Garzó–Dufty's η and its O(a*²) corrections), elastic (α = 1: Enskog–Gass, both
 references alike), dilute (φ → 0: the BGK USF solution, Garzó & Santos 2003)."""
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from analysis import rheology as rh
-from analysis import theory
-from analysis import transport as tr
+from analysis.models import rheology as rh
+from analysis.models import theory
+from analysis.models import transport as tr
 
 PHI, ALPHA = 0.4, 0.85
 DILUTE = 1e-9      # φ at which χ − 1 and the collisional parts are ~1e-9

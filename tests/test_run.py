@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
-from analysis.theory import collision_frequency, gamma0, haff_energy
+from analysis.models.theory import collision_frequency, gamma0, haff_energy
 from driver.run import FRAME_COLUMNS, TIMESERIES_COLUMNS, CoolingRun, dump_name
 from driver.settings import RunSettings
 

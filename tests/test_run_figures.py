@@ -1,4 +1,4 @@
-"""Tests of analysis/figures/run_figures.py: every per-run figure is written (PNG + PDF).
+"""Tests of analysis/present/figures/run_figures.py: every per-run figure is written (PNG + PDF).
 
 The figures' content was checked by eye on the synthetic run of conftest's write_theory_run;
 here we check the files, their labelled axes, and the graceful skip of the growth-rate figure.
@@ -7,9 +7,9 @@ here we check the files, their labelled axes, and the graceful skip of the growt
 import numpy as np
 import pytest
 
-from analysis import reading
-from analysis.figures import run_figures
-from analysis.figures.style import plt
+from analysis.io import reading
+from analysis.present.figures import run_figures
+from analysis.present.figures.style import plt
 from conftest import write_theory_run, text_overlaps, visible_texts
 
 EXPECTED = ("fig3_snapshot", "fig4_shear_profile", "fig5_energy_temperature",
@@ -72,7 +72,7 @@ def test_two_renders_give_identical_files(run_dir, tmp_path, monkeypatch):
 
 
 def test_source_date_epoch_sets_the_pdf_date(tmp_path, monkeypatch):
-    from analysis.figures.style import save_figure
+    from analysis.present.figures.style import save_figure
 
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")  # 2023-11-14 22:13:20 UTC
     fig, ax = plt.subplots(figsize=(2, 1))
@@ -104,7 +104,7 @@ def test_snapshot_has_an_arrow_key(run_dir):
 def test_sequence_colours_are_readable_on_white():
     # WCAG relative luminance; contrast with white (1.05)/(L + 0.05) >= 3 is the usual
     # threshold for graphics. viridis' yellow end (L ~ 0.87) fails it, the range used passes.
-    from analysis.figures.style import sequence_colours
+    from analysis.present.figures.style import sequence_colours
 
     def luminance(rgb):
         linear = [c / 12.92 if c <= 0.03928 else ((c + 0.055) / 1.055) ** 2.4 for c in rgb[:3]]
@@ -118,7 +118,7 @@ def test_sequence_colours_are_readable_on_white():
 # ---------------------------------------------------------------- figure 6 (sweep_figures)
 
 def _sweep_summary(run_dir, seeds, z_sem):
-    """A summary of the one theory run (as analysis.sweep writes it) with a growth entry of
+    """A summary of the one theory run (as analysis.stages.sweep writes it) with a growth entry of
     the given seed count and errors."""
     settings = reading.read_settings(run_dir)
     entry = lambda mean, sem: {"mean": mean, "sem": sem}  # noqa: E731
@@ -131,7 +131,7 @@ def _sweep_summary(run_dir, seeds, z_sem):
 
 
 def test_fig6_notes_a_noise_dominated_growth_panel(run_dir):
-    from analysis.figures import sweep_figures
+    from analysis.present.figures import sweep_figures
 
     def notes(fig):
         return [t.get_text() for t in fig.axes[2].texts]
@@ -154,8 +154,8 @@ def run_figures_N(run_dir):
 
 
 def test_fig6_renders_identically(run_dir, tmp_path, monkeypatch):
-    from analysis.figures import sweep_figures
-    from analysis.figures.style import save_figure
+    from analysis.present.figures import sweep_figures
+    from analysis.present.figures.style import save_figure
 
     monkeypatch.delenv("SOURCE_DATE_EPOCH", raising=False)
     summary = _sweep_summary(run_dir, 2, [0.08, 0.1])
@@ -193,7 +193,7 @@ def test_figures_4_5_7_draw_both_closures_of_the_hydrodynamics(run_dir, monkeypa
     # measured, zeroth-order theory and the 1D hydrodynamics with each stress closure, each
     # labelled in the legend in its own colour or line pattern; one solve per closure (cached),
     # shared by the three figures, not one per figure
-    from analysis import hydrodynamics
+    from analysis.models import hydrodynamics
 
     run_figures.hydro_history.cache_clear()
     solves = []
@@ -223,7 +223,7 @@ def test_a_closure_without_a_finite_solution_has_no_curve(run_dir, monkeypatch, 
     # draw no rheology curve and no legend entry for it, and say why on stderr
     import dataclasses
 
-    from analysis import hydrodynamics
+    from analysis.models import hydrodynamics
 
     original = run_figures.hydro_history
 
@@ -251,7 +251,7 @@ def test_fig5_draws_the_late_law_that_analysis_json_holds(run_dir):
     # one producer: the figure reads T_decay_rate and its window from analysis.json (here a
     # planted rate and window start, which no fit of the dumps would give)
     import json
-    from analysis.report import load_or_analyse
+    from analysis.present.report import load_or_analyse
     analysis, _ = load_or_analyse(run_dir)
     planted = json.loads(json.dumps(analysis))
     planted["T_decay_rate"]["value"] = 0.01234
@@ -289,7 +289,7 @@ def test_per_run_figures_have_no_overlapping_text_and_name_their_run(run_dir):
 
 
 def test_fig6_has_no_overlapping_text_and_visible_error_bars(run_dir):
-    from analysis.figures import sweep_figures
+    from analysis.present.figures import sweep_figures
     fig = sweep_figures.sweep_figure(_sweep_summary(run_dir, 2, [0.08, 0.1]), [run_dir])
     assert text_overlaps(fig) == []
     # the middle panel's B N^3 points: open markers over capped bars, so the bars show
@@ -306,7 +306,7 @@ def test_fig6_draws_the_rheology_beside_navier_stokes_where_the_summary_has_it(r
                                                                                 B_rheology):
     # B·N³ of each closure from summary "B_hydro" / "B_rheology" (exponent in the legend);
     # NaN numbers (the closure not solved or not stationary): no curve and no legend entry
-    from analysis.figures import sweep_figures
+    from analysis.present.figures import sweep_figures
 
     summary = _sweep_summary(run_dir, 2, [0.08, 0.1])
     second = {**summary["runs"][0], "N": 2 * summary["runs"][0]["N"]}

@@ -84,7 +84,7 @@ def test_defaults_are_the_pipelines_run():
     assert {k: getattr(s, k) for k in PRESETS[DEFAULT_PRESET]} == PRESETS[DEFAULT_PRESET]
     assert s.dump_tau == DEFAULT_DUMP_TAU and s.tau_end == config["tau_end"]
     # the analysis needs >= 3 dumps up to the growth window and >= 3 in the late fit window
-    from analysis.windows import GROWTH_TAU_MAX, TAU_FIT_MIN
+    from analysis.measure.windows import GROWTH_TAU_MAX, TAU_FIT_MIN
     assert sum(x <= GROWTH_TAU_MAX for x in s.dump_tau) >= 3
     assert sum(x > TAU_FIT_MIN for x in s.dump_tau) >= 3
 

@@ -1,4 +1,4 @@
-"""Tests of analysis/shear_fits.py on synthetic shear states and profiles with planted answers.
+"""Tests of analysis/fitting/shear_fits.py on synthetic shear states and profiles with planted answers.
 
 Tolerances: single fits must land within 3 standard errors of the planted value (a 0.3%
 two-sided miss rate per check for Gaussian estimates). Calibration checks compare, over 200
@@ -11,7 +11,7 @@ import numpy as np
 import numpy.testing as npt
 import pytest
 
-from analysis import shear_fits
+from analysis.fitting import shear_fits
 from conftest import N_REPETITIONS, assert_calibrated, assert_within_sigmas
 
 

@@ -42,7 +42,7 @@ def test_a_caught_signal_is_kept_and_the_handlers_restored():
 
 
 def test_in_process_a_signal_raises_after_the_checkpoint(tmp_path, monkeypatch):
-    # a caller running runs in a loop (analysis/convergence.py) stops too, not on with a cut run
+    # a caller running runs in a loop (analysis/stages/convergence.py) stops too, not on with a cut run
     from driver.run import CoolingRun
     from driver.settings import RunSettings
     from driver.signals import RunInterrupted

@@ -1,4 +1,4 @@
-"""analysis/stiff_limit.py: the fit X0 + aκ (+ b/n_c) recovers planted limits and slopes within
+"""analysis/stages/stiff_limit.py: the fit X0 + aκ (+ b/n_c) recovers planted limits and slopes within
 their errors, the error models and verdict rules, the summary contract; the stage in the
 pipeline (dry runs: the grid, the reuse of the sweep's runs, plan-time refusals; one tiny run
 end to end, slow)."""
@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analysis import stiff_limit as sl
-from analysis import sweep as sw
+from analysis.stages import stiff_limit as sl
+from analysis.stages import sweep as sw
 from conftest import PIPELINE_CONFIGS, job_counts, snakemake
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -129,7 +129,7 @@ def test_production_must_be_a_grid_point_and_the_grid_two_kappas():
 # ---------------------------------------------------------------- the summary contract
 
 def write_run(folder, seed, kappa, values, N=400, nc=10):
-    """A run folder as analysis.sweep reads it (run.json + analysis.json)."""
+    """A run folder as analysis.stages.sweep reads it (run.json + analysis.json)."""
     folder.mkdir(parents=True)
     settings = {"N": N, "seed": seed, "phi": 0.4, "alpha": 0.85, "tau_end": 600,
                 "kappa": kappa, "steps_per_contact": nc, "status": "complete"}
@@ -265,7 +265,8 @@ def test_tiny_stage_end_to_end(snakemake_workdir):
 def test_early_rates_in_analysis_json_recover_the_planted_ones(synthetic_run):
     # conftest plants dτ/dt = w0 √E and E = e^{−2gτ}: collision rate w0/ω_E, cooling rate g/γ0;
     # its timeseries reaches τ = 2, so the τ 1–6 window holds its 5 records in [1, 2]
-    from analysis import analyse, theory
+    from analysis.models import theory
+    from analysis.stages import analyse
     result = analyse.analyse_run(synthetic_run.path)
     expected = {"collision_rate": synthetic_run.omega0 / theory.collision_frequency(0.4),
                 "cooling_rate": synthetic_run.decay_rate / theory.gamma0(0.85)}
@@ -282,7 +283,8 @@ def test_early_rates_in_analysis_json_recover_the_planted_ones(synthetic_run):
 
 
 def test_a_run_too_short_for_the_early_window_skips_the_rates(synthetic_run):
-    from analysis import analyse, reading
+    from analysis.io import reading
+    from analysis.stages import analyse
     with pytest.raises(ValueError, match=r"holds 0 records"):
         analyse.early_rates(reading.read_timeseries(synthetic_run.path), 0.4, 0.85,
                             window=(3.0, 6.0))
@@ -302,7 +304,7 @@ def test_an_nc_ladder_adds_its_points_at_nc_kappa(snakemake_workdir):
 
 
 def test_target_held_is_on_the_rates_the_accuracy_target_bounds():
-    from analysis.stiff_limit import target_held
+    from analysis.stages.stiff_limit import target_held
     v = lambda *names: {n: {"verdict": w} for n, w in names}  # noqa: E731
     assert target_held(v(("collision_rate", "within"), ("cooling_rate", "within"),
                          ("B", "beyond"))) is True          # B is not a rate the target bounds

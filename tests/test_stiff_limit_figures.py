@@ -1,14 +1,14 @@
-"""analysis/figures/stiff_limit_figures.py: one panel per observable, PNG + PDF, byte-identical
+"""analysis/present/figures/stiff_limit_figures.py: one panel per observable, PNG + PDF, byte-identical
 when drawn twice from the same summary; a summary without the stage is refused by name."""
 import json
 
 import numpy as np
 import pytest
 
-from analysis import stiff_limit as sl
-from analysis import sweep as sw
-from analysis.figures import stiff_limit_figures as fig
-from analysis.figures.style import plt
+from analysis.stages import stiff_limit as sl
+from analysis.stages import sweep as sw
+from analysis.present.figures import stiff_limit_figures as fig
+from analysis.present.figures.style import plt
 from conftest import text_overlaps
 
 

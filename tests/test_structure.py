@@ -1,4 +1,4 @@
-"""Tests of analysis/structure.py on synthetic states: an ideal homogeneous gas (S(k) = 1,
+"""Tests of analysis/measure/structure.py on synthetic states: an ideal homogeneous gas (S(k) = 1,
 cluster fraction ≈ 0), planted dense clusters (S(k) peaked at their spacing, the planted cluster
 fraction), a planted shear flow on a uniform lattice (density uniform), a planted growing
 density wave (its growth rate)."""
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from analysis import fourier, structure
+from analysis.measure import fourier, structure
 from conftest import homogeneous_gas, planted_clusters
 
 

@@ -1,4 +1,4 @@
-"""analysis.sweep (per-N statistics, the B·N³ exponent) and figure 6 (analysis.figures.sweep_figures).
+"""analysis.stages.sweep (per-N statistics, the B·N³ exponent) and figure 6 (analysis.present.figures.sweep_figures).
 
 The runs are synthetic folders: run.json with the settings and analysis.json with planted
 quantities, so every expected number is known by construction.
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from analysis import sweep as sw
+from analysis.stages import sweep as sw
 from physics.contracts import TIMESERIES_COLUMNS
 
 SETTINGS = {"phi": 0.4, "alpha": 0.85, "tau_end": 600, "kappa": 0.01, "steps_per_contact": 50}
@@ -172,7 +172,7 @@ SCENE_KEYS = {"phi", "alpha", "N", "regime_measured", "regime_theory", "k0", "ks
 def test_one_scene_summary_has_the_scenes_contract_with_the_measured_regime(tmp_path):
     """conftest's synthetic run (N = 400 at φ 0.4, α 0.85: inside the window, a planted shear
     flow A/v̄0 = 2 on a uniform lattice) as a sweep of one size and one seed."""
-    from analysis import theory
+    from analysis.models import theory
     from conftest import write_synthetic_run
 
     run = write_synthetic_run(tmp_path / "N400" / "seed7")
@@ -267,7 +267,7 @@ def write_timeseries(folder, N, B, t_e):
 
 
 def test_sweep_figure_writes_png_and_pdf(tmp_path):
-    from analysis.figures import sweep_figures
+    from analysis.present.figures import sweep_figures
 
     folders = planted_sweep(tmp_path, Ns=(100, 200, 400), seeds=(1, 2))
     for folder in folders:
@@ -292,7 +292,7 @@ def test_size_panel_draws_the_hydrodynamics_where_the_summary_has_it(tmp_path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from analysis.figures.sweep_figures import plot_size_scaling
+    from analysis.present.figures.sweep_figures import plot_size_scaling
 
     folders = planted_sweep(tmp_path, Ns=(100, 200, 400), seeds=(1, 2))
     summary = sw.SizeSweep().compute(folders).summary
@@ -346,7 +346,7 @@ def test_runs_whose_E_over_T_is_not_stationary_do_not_enter_the_tail_fit(tmp_pat
 def test_growth_rates_are_fitted_to_the_seed_mean_power(tmp_path):
     # 8 seeds of noise-driven modes (power 1 + β g(τ; z), 30% multiplicative scatter per seed,
     # as one realisation of two vectors per |k|): the seed mean gives the planted z within errors
-    from analysis import growth_fits
+    from analysis.fitting import growth_fits
     rng = np.random.default_rng(5)
     tau = [1.0, 2.0, 5.0, 10.0, 20.0, 30.0]
     k = [0.2242, 0.3171, 0.4484]
@@ -448,14 +448,14 @@ def test_hydro_entry_is_byte_reproducible():
     # only numbers of the solution (it held the solver's wall time once)
     import json
 
-    from analysis.sweep import hydro_entry
+    from analysis.stages.sweep import hydro_entry
     first, second = (json.dumps(hydro_entry(100, 0.4, 0.85, 300.0), sort_keys=True)
                      for _ in range(2))
     assert first == second
 
 
 def test_figure_6_of_one_scene_of_several(tmp_path):
-    from analysis.figures import sweep_figures
+    from analysis.present.figures import sweep_figures
 
     a = planted_sweep(tmp_path / "a", Ns=(100, 200), seeds=(1, 2))
     b = [write_run(tmp_path / "b" / f"N{N}", N, 1, {"B": 1e-5}, settings={"alpha": 0.7})
@@ -489,9 +489,9 @@ def _add_viscosity(folder, D_perp):
 
 
 def test_measured_viscosity_per_N_and_the_theory_with_it(tmp_path):
-    from analysis import theory
+    from analysis.models import theory
     folders = planted_sweep(tmp_path, Ns=(100, 200, 400), seeds=(1, 2))
-    D_enskog = float(theory.D_perp(SETTINGS["phi"]))
+    D_enskog = float(theory.D_perp_enskog(SETTINGS["phi"]))
     for folder in folders:
         N, seed = int(folder.parent.name[1:]), int(folder.name[4:])
         _add_viscosity(folder, D_enskog * (1.0 + 0.01 * seed))   # 1.01 and 1.02 of Enskog's
@@ -574,7 +574,7 @@ def test_runs_without_histories_carry_no_history_keys(tmp_path):
 
 
 def test_coarsening_exponents_per_scene_with_their_predictions(tmp_path):
-    from analysis import coarsening
+    from analysis.measure import coarsening
     folders = []
     for seed, xi in ((1, 0.45), (2, 0.55)):
         folders.append(write_run(tmp_path / f"s{seed}", 2000, seed, {}))

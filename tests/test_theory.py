@@ -1,4 +1,4 @@
-"""Tests of analysis/theory.py: the numbers docs/physics.md quotes, internal consistency, bad input.
+"""Tests of analysis/models/theory.py: the numbers docs/physics.md quotes, internal consistency, bad input.
 
 Quoted numbers are reproduced from the formulas to the digits quoted (round(value, digits));
 where a quoted number depends on a rounded input, the tolerance is the propagated rounding.
@@ -8,7 +8,7 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
-from analysis import theory as th
+from analysis.models import theory as th
 
 PHI, ALPHA, N_REF = th.REFERENCE_SCENE["phi"], th.REFERENCE_SCENE["alpha"], th.REFERENCE_SCENE["N"]
 D_PAPER = th.D_PERP_PAPER
@@ -30,7 +30,7 @@ def test_gas_formulas_are_the_physics_base():
 
 def test_D_perp_enskog_and_paper():
     # Enskog (Gass) gives 0.340; the paper quotes 0.334. Both are recorded.
-    assert round(float(th.D_perp(PHI)), 3) == 0.340
+    assert round(float(th.D_perp_enskog(PHI)), 3) == 0.340
     assert D_PAPER == 0.334
 
 
@@ -105,7 +105,7 @@ def test_scaled_coefficients_do_not_depend_on_temperature():
     # η, κ and ω all scale as T^½, so the per-collision diffusivities are T independent.
     for T in (1e-6, 0.3, 7.0):
         ratio = th.shear_viscosity(PHI, T) / (th.number_density(PHI) * th.collision_frequency(PHI, T))
-        assert_allclose(ratio, th.D_perp(PHI), rtol=1e-13)
+        assert_allclose(ratio, th.D_perp_enskog(PHI), rtol=1e-13)
 
 
 def test_pressure_dilute_limit_and_derivatives():
@@ -155,7 +155,7 @@ def test_shear_mode_of_full_matrix_is_z_perp():
         distance = np.abs(ev[:, None] - expected[None, :])
         assert np.all(distance.min(axis=0) < 1e-12)
         assert len(set(distance.argmin(axis=0))) == 4
-        assert_allclose(modes.z_perp, th.gamma0(ALPHA) - th.D_perp(PHI) * k ** 2, rtol=1e-14)
+        assert_allclose(modes.z_perp, th.gamma0(ALPHA) - th.D_perp_enskog(PHI) * k ** 2, rtol=1e-14)
 
 
 def test_k_zero_limits():
@@ -282,7 +282,7 @@ def test_class_matches_functions():
     assert_allclose(t.k_perp_star, th.k_perp_star(PHI, ALPHA, D=D_PAPER))
     assert_allclose(t.shear_amplitude(400), th.shear_amplitude(400, PHI, ALPHA, D=D_PAPER))
     assert_allclose(t.omega0, th.collision_frequency(PHI))
-    assert_allclose(th.HardDiskTheory(PHI, ALPHA).D_perp, th.D_perp(PHI))
+    assert_allclose(th.HardDiskTheory(PHI, ALPHA).D_perp, th.D_perp_enskog(PHI))
 
 
 # ---------------------------------------------------------------- bad input

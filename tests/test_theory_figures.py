@@ -1,11 +1,11 @@
-"""Tests of analysis/figures/theory_figures.py and analysis/figures/style.py."""
+"""Tests of analysis/present/figures/theory_figures.py and analysis/present/figures/style.py."""
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from analysis import theory as th
-from analysis.figures import theory_figures as tf
-from analysis.figures.style import PNG_DPI, plt, save_figure
+from analysis.models import theory as th
+from analysis.present.figures import theory_figures as tf
+from analysis.present.figures.style import PNG_DPI, plt, save_figure
 from conftest import text_overlaps
 
 PHI, ALPHA, N = th.REFERENCE_SCENE["phi"], th.REFERENCE_SCENE["alpha"], th.REFERENCE_SCENE["N"]

@@ -1,4 +1,4 @@
-"""analysis.transport: Garzó–Dufty (1999) revised-Enskog coefficients of inelastic hard disks.
+"""analysis.models.transport: Garzó–Dufty (1999) revised-Enskog coefficients of inelastic hard disks.
 
 Every coefficient is checked against a published value or limit: the elastic Enskog values of
 Gass (1971) for disks at α = 1 (written out here in Gass's own form, not through theory.py's
@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from analysis import theory
-from analysis import transport as tr
+from analysis.models import theory
+from analysis.models import transport as tr
 
 PHIS = np.array([1e-4, 0.05, 0.2, 0.4, 0.6, 0.7])
 
@@ -41,8 +41,8 @@ def test_elastic_limit_is_gass_for_disks(phi):
 
 
 def test_D_perp_at_alpha_one_is_theory_value():
-    assert_allclose(tr.D_perp(0.4, 1.0), theory.D_perp(0.4), rtol=1e-12)
-    assert_allclose(tr.D_perp(0.4, 0.85, tr.ELASTIC_ENSKOG), 0.3396, atol=1e-4)
+    assert_allclose(tr.D_perp_of_model(0.4, 1.0), theory.D_perp_enskog(0.4), rtol=1e-12)
+    assert_allclose(tr.D_perp_of_model(0.4, 0.85, tr.ELASTIC_ENSKOG), 0.3396, atol=1e-4)
 
 
 @pytest.mark.parametrize("d", [2, 3])

@@ -1,4 +1,4 @@
-"""Tests of analysis/viscosity.py: the strips' kinetic stress and flow (numpy), the per-atom
+"""Tests of analysis/stages/viscosity.py: the strips' kinetic stress and flow (numpy), the per-atom
 virial of pair ihs/disk summed per strip (LAMMPS), and Enskog's η recovered from an elastic
 shear wave (slow)."""
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from analysis import viscosity
+from analysis.stages import viscosity
 from conftest import lammps_gas_settings, lattice_gas, shear_wave_gas, write_dump
 from physics.contracts import FRAME_COLUMNS, dump_name
 
@@ -96,7 +96,7 @@ def test_mode_inertia_is_one_plus_half_the_density_modulation():
 def test_rheology_model_is_the_closure_at_the_strips_shear_rate():
     # the strips' η of the hydrodynamics' rheology closure: Garzó–Dufty's at γ̇ → 0, thinned by
     # rheology.UniformShearRheology at a* = |γ̇|/ω; a strip without a temperature stays NaN
-    from analysis import rheology, theory, transport
+    from analysis.models import rheology, theory, transport
     models = viscosity._models(0.85)
     n = np.array([0.51, 0.42, 0.5])
     T = np.array([0.8, 1.4, np.nan])
@@ -163,7 +163,7 @@ def test_per_atom_virial_summed_per_strip_is_the_global_virial():
 
 def _decay_D(positions, velocities, settings, tau=40):
     """D⊥ from the wave's own decay: ln A(τ) falls at D⊥k0² per collision (no rescaling)."""
-    from analysis import shear_fits
+    from analysis.fitting import shear_fits
 
     L_box, N = settings["L"], settings["N"]
     lmp = viscosity.rebuild(positions, velocities, settings)
@@ -190,7 +190,7 @@ def test_stress_viscosity_reproduces_the_decay_of_an_elastic_shear_wave():
     # standard errors over independent gases. Measured (seeds 21–30): stress 0.328 ± 0.009,
     # decay 0.310 ± 0.016, Enskog (Gass) 0.340: this MD's η is 3–9% below Enskog's.
     pytest.importorskip("lammps")
-    from analysis.reading import Frame
+    from analysis.io.reading import Frame
 
     settings = lammps_gas_settings(400, 0.4, 1.0)
     L_box, n_bar = settings["L"], 400 / settings["L"] ** 2
@@ -215,7 +215,7 @@ def test_a_strip_without_disks_is_left_out_of_the_window():
     # small N: a strip that empties has no temperature; the window's sums leave it out
     # instead of failing on NaN (here a 10 × 10 lattice in 16 strips: ~6 strips start empty)
     pytest.importorskip("lammps")
-    from analysis.reading import Frame
+    from analysis.io.reading import Frame
 
     settings = lammps_gas_settings(100, 0.4, 0.85)
     positions, velocities = lattice_gas(np.random.default_rng(4), settings)

@@ -158,8 +158,8 @@ def run_damage(folder) -> tuple[str, bool] | None:
     table...; the driver would call it complete) or only the marker dropped so that the driver
     resumes it (False: a marker beside a run.json that is not "complete"). None: not finished
     (the driver resumes it), or whole. The completeness test is the analysis' own
-    (analysis/reading.py partial_reasons)."""
-    from analysis import reading
+    (analysis/io/reading.py partial_reasons)."""
+    from analysis.io import reading
 
     folder = Path(folder)
     if not run_finished(folder):

@@ -18,7 +18,7 @@ rule analyse:
         run=lambda wc: run_dir(wc.N, wc.seed),
         options=analysis_options(),
     shell:
-        "{PY} -m analysis.analyse {params.run:q} {params.options} > {log:q} 2>&1"
+        "{PY} -m analysis.stages.analyse {params.run:q} {params.options} > {log:q} 2>&1"
 
 
 if MULTI_SCENE:

@@ -127,7 +127,7 @@ def scene_accuracy(raw, where):
 
 
 def scene_sizes(N, phi, alpha, where):
-    """The scene's sizes: the list as given, or N auto resolved by analysis/regimes.py
+    """The scene's sizes: the list as given, or N auto resolved by analysis/measure/regimes.py
     auto_sizes with the config's auto_N; refused when the window holds no size."""
     if N != "auto":
         return sorted(N), None
@@ -365,7 +365,7 @@ check_config()
 ACCURACY = accuracy() if not MULTI_SCENE else SCENES[0]["accuracy"]
 if config.get("stiff_limit") and config["stiff_limit"].get("tolerance") is None:
     # judged against the accuracy target when one is set
-    from analysis.stiff_limit import DEFAULT_TOLERANCE
+    from analysis.stages.stiff_limit import DEFAULT_TOLERANCE
 
     config["stiff_limit"]["tolerance"] = ACCURACY.get("accuracy") or DEFAULT_TOLERANCE
 check_run_settings(ACCURACY)
@@ -430,7 +430,7 @@ def mpi_prefix(wildcards, resources):
 
 
 def analysis_options():
-    """Options of `python -m analysis.analyse` set by the config (else its defaults)."""
+    """Options of `python -m analysis.stages.analyse` set by the config (else its defaults)."""
     if config.get("tau_fit_min") is None:
         return ""
     return f"--tau-fit-min {config['tau_fit_min']}"
@@ -530,7 +530,7 @@ def simulate_settings_record(wildcards):
 
 
 def diagram_figure_files():
-    """The stability diagram (analysis/figures/diagram_figures.py): k0 against alpha at each
+    """The stability diagram (analysis/present/figures/diagram_figures.py): k0 against alpha at each
     phi; and k0 against phi at each alpha that has several phi (PNG + PDF each)."""
     stems = ["stability_diagram"]
     alphas = [sc["alpha"] for sc in SCENES]

@@ -27,7 +27,7 @@ rule theory_figures:
         alpha=SCENES[0]["alpha"],
         N=figure_N(),
     shell:
-        "{PY} -m analysis.figures.theory_figures --out {output:q}"
+        "{PY} -m analysis.present.figures.theory_figures --out {output:q}"
         " --phi {params.phi} --alpha {params.alpha} --N {params.N} > {log:q} 2>&1"
 
 
@@ -50,7 +50,7 @@ rule run_figures:
     params:
         run=lambda wc: run_dir(wc.N, wc.seed),
     shell:
-        "{PY} -m analysis.figures.run_figures {params.run:q} --out {output:q} > {log:q} 2>&1"
+        "{PY} -m analysis.present.figures.run_figures {params.run:q} --out {output:q} > {log:q} 2>&1"
 
 
 rule sweep_figures:
@@ -73,7 +73,7 @@ rule sweep_figures:
         runs=all_run_dirs(),
         stem=lambda wc, output: output.png[: -len(".png")],
     shell:
-        "{PY} -m analysis.figures.sweep_figures --summary {input.summary:q}"
+        "{PY} -m analysis.present.figures.sweep_figures --summary {input.summary:q}"
         " --runs {params.runs:q} --out {params.stem:q} > {log:q} 2>&1"
 
 
@@ -100,7 +100,7 @@ rule diagram_figures:
     params:
         stem=lambda wc, output: output.png[: -len(".png")],
     shell:
-        "{PY} -m analysis.figures.diagram_figures --summary {input.summary:q}"
+        "{PY} -m analysis.present.figures.diagram_figures --summary {input.summary:q}"
         " --out {params.stem:q} > {log:q} 2>&1"
 
 
@@ -154,5 +154,5 @@ if MULTI_SCENE:
             scene=lambda wc: f"{SCENE_BY_ID[wc.scene]['phi']} {SCENE_BY_ID[wc.scene]['alpha']}",
             stem=lambda wc, output: output.png[: -len(".png")],
         shell:
-            "{PY} -m analysis.figures.sweep_figures --summary {input.summary:q}"
+            "{PY} -m analysis.present.figures.sweep_figures --summary {input.summary:q}"
             " --scene {params.scene} --runs {params.runs:q} --out {params.stem:q} > {log:q} 2>&1"

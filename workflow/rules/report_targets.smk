@@ -14,6 +14,6 @@ def final_targets():
 
 def closing_summary() -> str:
     """Headline numbers and where the figures, summary.json and the report are."""
-    from analysis.report_pages import closing_note
+    from analysis.present.report_pages import closing_note
 
     return closing_note(RESULTS)

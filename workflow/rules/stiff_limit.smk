@@ -1,7 +1,7 @@
 # The stiff-limit stage (config stiff_limit, on by default): the sweep's reference N rerun over a
 # kappa ladder (and optionally an n_c ladder at one kappa) at the sweep's phi, alpha, calibration,
 # tau_end and dumps, over seeds; each run analysed by the sweep's own analysis; the sweep rule
-# reads their analysis.json and writes summary.json "stiff_limit" (analysis/stiff_limit.py: the
+# reads their analysis.json and writes summary.json "stiff_limit" (analysis/stages/stiff_limit.py: the
 # fit X0 + a kappa (+ b/n_c), the production setting's distance from X0, verdicts). A grid point
 # equal to the production setting (same N, kappa, n_c, seed) is the sweep's own run folder.
 # Included before sweep.smk (the sweep rule takes its inputs from here), after simulate.smk and
@@ -69,5 +69,5 @@ rule stiff_limit_figure:
     params:
         stem=lambda wc, output: output.png[: -len(".png")],
     shell:
-        "{PY} -m analysis.figures.stiff_limit_figures --summary {input.summary:q}"
+        "{PY} -m analysis.present.figures.stiff_limit_figures --summary {input.summary:q}"
         " --out {params.stem:q} > {log:q} 2>&1"

@@ -52,7 +52,7 @@ def stiff_limit_analyses():
 
 
 def stiff_limit_sweep_options():
-    """Options of `python -m analysis.sweep` for the stage (nothing when it is disabled)."""
+    """Options of `python -m analysis.stages.sweep` for the stage (nothing when it is disabled)."""
     if not STIFF["enabled"]:
         return ""
     return (f"--stiff-limit-tolerance {STIFF['tolerance']} --stiff-limit-runs "

@@ -30,5 +30,5 @@ rule sweep:
         runs=all_run_dirs(),
         stiff_limit=stiff_limit_sweep_options(),
     shell:
-        "{PY} -m analysis.sweep --runs {params.runs:q} {params.stiff_limit} --out {output:q}"
+        "{PY} -m analysis.stages.sweep --runs {params.runs:q} {params.stiff_limit} --out {output:q}"
         " > {log:q} 2>&1"

@@ -12,11 +12,11 @@ additionalProperties: false
 
 $defs:
   # Shared by every key that takes it (YAML anchors: one place in this file). The minimum N is
-  # the analysis's (analysis/shear_fits.py MIN_PARTICLES; tests/test_config_schema.py checks).
+  # the analysis's (analysis/fitting/shear_fits.py MIN_PARTICLES; tests/test_config_schema.py checks).
   size: &size
     type: integer
     minimum: 10
-    x-reason: "the per-run analysis fits the shear state to all disks and needs at least 10 (analysis/shear_fits.py MIN_PARTICLES)"
+    x-reason: "the per-run analysis fits the shear state to all disks and needs at least 10 (analysis/fitting/shear_fits.py MIN_PARTICLES)"
   restitution: &restitution
     type: number
     exclusiveMinimum: 0
@@ -71,7 +71,7 @@ properties:
     description: >
       Numbers of disks, one simulation per N and seed (phi fixed, so the box side grows as
       N^(1/2)); or auto: sizes picked from the theory's window at (phi, alpha) by the rule of
-      auto_N (analysis/regimes.py auto_sizes).
+      auto_N (analysis/measure/regimes.py auto_sizes).
   scenes:
     type: array
     minItems: 1
@@ -88,8 +88,8 @@ properties:
     type: object
     additionalProperties: false
     description: >
-      The rule of N auto (analysis/regimes.py auto_sizes). With N_shear, N_heat the sizes at
-      which k0 = 2 pi/L equals k*_perp(phi, alpha) and k*_H(phi, alpha) (analysis/theory.py
+      The rule of N auto (analysis/measure/regimes.py auto_sizes). With N_shear, N_heat the sizes at
+      which k0 = 2 pi/L equals k*_perp(phi, alpha) and k*_H(phi, alpha) (analysis/models/theory.py
       size_window) and m = 1.15 the margin in k0 (m^2 in N: near a threshold the growth rate
       D(k0^2 - k*^2) vanishes and a finite run cannot decide): n_inside sizes geometrically
       spaced over [N_shear m^2, N_heat / m^2] (theory: the shear state), n_above over
@@ -261,7 +261,7 @@ properties:
         description: >
           Relative distance |X_production - X0|/|X0| judged: "within" when distance + 2 sem <=
           tolerance, "beyond" when distance - 2 sem > tolerance, else "unresolved". null: the
-          accuracy target when one is set, else 0.01 (analysis/stiff_limit.py
+          accuracy target when one is set, else 0.01 (analysis/stages/stiff_limit.py
           DEFAULT_TOLERANCE); summary.json stiff_limit target_held says whether the collision
           and cooling rates were within it.
     if: {properties: {enabled: {const: true}}}

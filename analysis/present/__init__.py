@@ -1,0 +1,1 @@
+"""Presentation: figures, the report and its pages, drawn from stored results."""
