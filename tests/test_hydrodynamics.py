@@ -25,7 +25,7 @@ def jacobian_eigenvalues(solver, k_index):
     theory.hydrodynamic_matrix and their conjugates)."""
     s = solver.scene
     M = s.M
-    base = np.concatenate([np.full(M, s.n_bar), np.zeros(2 * M), np.full(M, 0.5 * hy.D * s.n_bar),
+    base = np.concatenate([np.full(M, s.n_bar), np.zeros(2 * M), np.full(M, 0.5 * hy.DIMENSION * s.n_bar),
                            [0.0, 0.0, 0.0]])
     shapes = [np.cos(k_index * s.k0 * s.y), np.sin(k_index * s.k0 * s.y)]
     columns, eps = [], 1e-6

@@ -20,6 +20,8 @@ import re
 import textwrap
 from pathlib import Path
 
+# TODO(issue 22): `report RUN` analyses a run without analysis.json (load_or_analyse); the
+# pipeline always has it (tests/test_layers.py PRESENT_READS_A_STAGE)
 from analysis.stages import analyse
 
 # A deviation counts as resolved beyond this many standard errors.

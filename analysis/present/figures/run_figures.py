@@ -31,6 +31,10 @@ from analysis.fitting import growth_fits, shear_fits
 from analysis.measure import windows
 from analysis.measure.fields import CoarseGrainedFields
 from analysis.models import hydrodynamics, theory
+# TODO(issue 22): the figures still measure the dumps they draw through the analyse stage (shear
+# fit, profiles, mode history; plot_shear_growth refits the noise strength) and solve the 1D
+# hydrodynamics of the run: read the per-frame table the analyse stage is to write and the
+# hydro rule's per-N solution instead (tests/test_layers.py PRESENT_READS_A_STAGE)
 from analysis.stages import analyse
 from analysis.present.report import load_or_analyse
 from physics.contracts import MASS, T0
