@@ -131,7 +131,7 @@ def scene_sizes(N, phi, alpha, where):
     auto_sizes with the config's auto_N; refused when the window holds no size."""
     if N != "auto":
         return sorted(N), None
-    from analysis import regimes
+    from analysis.measure import regimes
 
     if float(alpha) >= 1.0:
         raise ValueError(f"{where} 'alpha': {alpha} has no instability window for N: auto "
