@@ -40,9 +40,9 @@ def test_the_efficiency_is_the_wall_over_the_runs_per_core(tmp_path):
 
 
 def test_a_replayed_command_is_its_module_and_arguments():
-    assert bp.replayed_command("env PYTHONPATH=/r /v/python -m analysis.sweep --runs 'a b' c"
+    assert bp.replayed_command("env PYTHONPATH=/r /v/python -m analysis.stages.sweep --runs 'a b' c"
                                " --out s.json > log 2>&1") == (
-        "analysis.sweep", ["--runs", "a b", "c", "--out", "s.json"])
+        "analysis.stages.sweep", ["--runs", "a b", "c", "--out", "s.json"])
 
 
 def test_bad_options_are_refused_in_one_line(tmp_path, capsys):

@@ -6,8 +6,11 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from analysis import constitutive, rheology, theory, transport
-from analysis.viscosity import STEEP_FRACTION
+from analysis.stages import constitutive
+from analysis.models import rheology
+from analysis.models import theory
+from analysis.models import transport
+from analysis.stages.viscosity import STEEP_FRACTION
 
 L, N_STRIPS, ALPHA = 28.0, 16, 0.85
 
@@ -95,8 +98,8 @@ def test_cli_names_a_folder_that_is_not_a_run(tmp_path, capsys):
 
 
 def test_figure_draws_points_and_curve_with_labelled_axes():
-    from analysis.figures.constitutive_figure import constitutive_figure
-    from analysis.figures.style import plt
+    from analysis.present.figures.constitutive_figure import constitutive_figure
+    from analysis.present.figures.style import plt
 
     w = _planted_window()
     points = constitutive.pooled([constitutive.window_points(w, ALPHA, L, N_STRIPS)])

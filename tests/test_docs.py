@@ -453,5 +453,5 @@ def test_the_paper_extract_keeps_the_route_keys_and_checks_the_theory(docs_copy,
 def test_the_committed_ablation_is_what_the_theory_gives():
     data = render_docs.committed(render_docs.SOURCES["results/paper"])
     theory = data["summary"]["theory"]
-    from analysis.hydrodynamics import ablation_table
+    from analysis.models.hydrodynamics import ablation_table
     assert ablation_table(**theory["ablation_inputs"]) == theory["ablation"]

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from analysis import hydro_product
-from analysis import hydrodynamics as hd
+from analysis.stages import hydro_product
+from analysis.models import hydrodynamics as hd
 
 # a small scene with a short late window (tau_fit_min 2): a solve in about a second
 N, PHI, ALPHA, TAU_END, FIT_MIN = 30, 0.4, 0.85, 6.0, 2.0

@@ -3,7 +3,8 @@
 
 import pytest
 
-from analysis import report, route_gaps
+from analysis.present import report
+from analysis.present import route_gaps
 
 
 def _summary(N=400, factor=1.02, exponent_rheology=3.44):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from analysis.reading import read_frames
+from analysis.io.reading import read_frames
 from driver.run_files import RunFiles
 from driver.settings import RunSettings
 from physics.contracts import DUMP_FORMATS, dump_name

@@ -6,7 +6,8 @@ import json
 import numpy as np
 import pytest
 
-from analysis import analyse, reading
+from analysis.stages import analyse
+from analysis.io import reading
 from analysis.io import trajectory
 from physics.contracts import dump_name, open_dump
 

@@ -1,1 +1,1 @@
-"""Reading and writing the files of a run folder (formats: ARCHITECTURE.md)."""
+"""Reading a run folder and its file formats (the lowest analysis layer: imports no other)."""

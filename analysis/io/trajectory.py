@@ -2,7 +2,7 @@
 
 * ``dump_rows(run_dir)``      -> frames.csv rows in τ order, each with its dump's ``path``
 * ``universe(run_dir)``       -> an MDAnalysis Universe over every dump (text or .gz) of the run
-* ``iter_frames(run_dir)``    -> one ``analysis.reading.Frame`` at a time (bounded memory: the
+* ``iter_frames(run_dir)``    -> one ``analysis.io.reading.Frame`` at a time (bounded memory: the
   chain reader holds one timestep; a 10⁶-disk frame is ~50 MB as float64 positions+velocities)
 * ``FramePass(run_dir, measures).run()`` -> ``.results.table``: one row per frame of the
   frames.csv values and of each measure (a function of a Frame), in the MDAnalysis AnalysisBase
@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase, Results
 
-from analysis.reading import (Frame, _read_dump_header, _resolve_dump_path, check_dump_complete,
+from analysis.io.reading import (Frame, _read_dump_header, _resolve_dump_path, check_dump_complete,
                               read_frame_table, wrap_into_box)
 
 # frames.csv values every table row carries (physics.contracts.FRAME_COLUMNS, numbers only)

@@ -93,7 +93,7 @@ check_existing_runs = PLAN.check_existing_runs
 ACCURACY = SCENES[0]["accuracy"]
 if config.get("stiff_limit") and config["stiff_limit"].get("tolerance") is None:
     # judged against the accuracy target when one is set
-    from analysis.stiff_limit import DEFAULT_TOLERANCE
+    from analysis.stages.stiff_limit import DEFAULT_TOLERANCE
 
     config["stiff_limit"]["tolerance"] = ACCURACY.get("accuracy") or DEFAULT_TOLERANCE
 PLAN.check(main=workflow.is_main_process)
@@ -168,7 +168,7 @@ def mpi_prefix(wildcards, resources):
 
 
 def analysis_options():
-    """Options of `python -m analysis.analyse` set by the config (else its defaults)."""
+    """Options of `python -m analysis.stages.analyse` set by the config (else its defaults)."""
     if config.get("tau_fit_min") is None:
         return ""
     return f"--tau-fit-min {config['tau_fit_min']}"
@@ -268,7 +268,7 @@ def simulate_settings_record(wildcards):
 
 
 def diagram_figure_files():
-    """The stability diagram (analysis/figures/diagram_figures.py): k0 against alpha at each
+    """The stability diagram (analysis/present/figures/diagram_figures.py): k0 against alpha at each
     phi; and k0 against phi at each alpha that has several phi (PNG + PDF each)."""
     stems = ["stability_diagram"]
     alphas = [sc["alpha"] for sc in SCENES]

@@ -20,7 +20,7 @@ rule hydrodynamics:
         alpha=lambda wc: SCENE_BY_ID[wc.scene]["alpha"],
         tau_end=lambda wc: SCENE_BY_ID[wc.scene]["tau_end"],
     shell:
-        "{PY} -m analysis.hydro_product --N {wildcards.N} --phi {params.phi}"
+        "{PY} -m analysis.stages.hydro_product --N {wildcards.N} --phi {params.phi}"
         " --alpha {params.alpha} --tau-end {params.tau_end} --out {output:q} > {log:q} 2>&1"
 
 
@@ -50,6 +50,6 @@ rule sweep:
         runs=all_run_dirs(),
         stiff_limit=stiff_limit_sweep_options(),
     shell:
-        "{PY} -m analysis.sweep --runs {params.runs:q} --hydro {input.hydro:q}"
+        "{PY} -m analysis.stages.sweep --runs {params.runs:q} --hydro {input.hydro:q}"
         " {params.stiff_limit} --out {output:q}"
         " > {log:q} 2>&1"
