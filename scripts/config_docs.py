@@ -84,8 +84,8 @@ def _rows(properties: dict, defaults: dict, prefix: str = ""):
 SCENES_TEXT = [
     "Without `scenes:` the config is one scene (top-level phi, alpha, N) and its runs are in",
     "`<results>/runs/N<N>/seed<seed>/`. With it, scene `phi<phi>_alpha<alpha>` keeps its runs in",
-    "`<results>/scenes/phi<phi>_alpha<alpha>/runs/N<N>/seed<seed>/` (logs likewise under",
-    "`logs/simulate/<scene>/`). Either way one `<results>/summary.json` covers every scene:",
+    "`<results>/scenes/phi<phi>_alpha<alpha>/runs/N<N>/seed<seed>/` (its logs and figures",
+    "likewise in that folder). Either way one `<results>/summary.json` covers every scene:",
     "`runs` (one entry per (phi, alpha, N)), `scenes` (each size's measured regime beside the",
     "theory's, with k0, k*_perp, k*_H) and `regime_agreement`; one scene has `sweep` (the N-sweep",
     "fit), several have `sweeps` (one per scene). Figure 6 is drawn per scene (several scenes:",

@@ -498,6 +498,35 @@ def test_two_scenes_end_to_end(tmp_path):
     assert "Nothing to be done" in again.stdout + again.stderr, again.stdout[-3000:]
 
 
+def test_one_scene_and_scenes_plan_the_same_rules_in_one_layout(tmp_path):
+    """Every rule is written once over the scene's folder: a config without `scenes:` is one
+    scene whose folder is the results folder (the paths earlier folders have, so they plan
+    nothing new), `scenes:` puts each under scenes/<id>/; the same rules plan both."""
+    for name in ("one", "two"):
+        (tmp_path / name).mkdir()
+    one = snakemake(tmp_path / "one", "-n", "-p", *PIPELINE_CONFIGS["test"])
+    two = snakemake(tmp_path / "two", "-n", "-p", *SCENES_CONFIG)
+    assert one.returncode == 0 and two.returncode == 0, (one.stderr + two.stderr)[-3000:]
+    one_out, two_out = one.stdout + one.stderr, two.stdout + two.stderr
+    for out in (one_out, two_out):    # (test_scenes draws no run or theory figures)
+        rules = set(job_counts(out))
+        assert {"simulate", "analyse", "sweep_figures"} <= rules, rules
+        assert not [rule for rule in rules if rule.endswith("_scene")], rules
+    for path in ("results/test/runs/N30/seed1/run.complete",
+                 "results/test/runs/N30/seed1/analysis.json",
+                 "results/test/figures/runs/N60_seed1", "results/test/figures/fig6_sweep.png",
+                 "results/test/logs/simulate/N30_seed1.log"):
+        assert path in one_out, path
+    scene = "results/test_scenes/scenes/phi0.4_alpha0.85"
+    for path in (f"{scene}/runs/N30/seed1/run.complete", f"{scene}/figures/fig6_sweep.png",
+                 f"{scene}/logs/simulate/N30_seed1.log"):
+        assert path in two_out, path
+    # figure 6 of the implicit scene: the command of earlier folders (no code-trigger redraw)
+    (command,) = re.findall(r"-m analysis\.figures\.sweep_figures .*", one_out)
+    assert "--scene" not in command
+    assert "--scene 0.4 0.85" in two_out
+
+
 def test_one_scene_summary_has_the_scenes_contract(tmp_path):
     """config/test.yaml (the scalar form): summary.json's scenes and regime_agreement, one entry
     per N, beside the per-N runs of the one sweep."""

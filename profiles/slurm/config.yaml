@@ -39,9 +39,6 @@ groups:
   - simulate=run
   - analyse=run
   - run_figures=run
-  - simulate_scene=run        # the same rules of a config with scenes:
-  - analyse_scene=run
-  - run_figures_scene=run
 group-components:
   - run=5
 resources:

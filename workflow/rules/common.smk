@@ -2,6 +2,7 @@
 # schema has checked types and ranges; the cross-field checks the schema cannot express are below.
 import json
 import os
+import re
 import shlex
 import shutil
 import sys
@@ -74,8 +75,9 @@ ANALYSIS_CODE = sorted(project_file(p) for d in ("analysis", "physics")
 
 
 # --- the plan: scenes, accuracy settings, runs and the config's checks (workflow/plan.py) ----
-# A scene is one N-sweep at fixed (phi, alpha); without `scenes:` the config is one scene with
-# its runs in <results>/runs/, with it in <results>/scenes/<id>/runs/. Every check before
+# A scene is one N-sweep at fixed (phi, alpha) with its folder (runs/, figures/, logs/ in it):
+# without `scenes:` the config is one scene whose folder is <results> itself (the short paths a
+# user types: <results>/runs/N400/seed1), with it <results>/scenes/<id>. Every check before
 # anything is planned or written: a refused config leaves the results folder as it was. The
 # checks that start LAMMPS or read every run.json run in the main snakemake process only.
 from workflow import plan as _plan  # noqa: E402
@@ -113,6 +115,20 @@ include: "stiff_limit_grid.smk"  # the stiff-limit grid, checked here too
 wildcard_constraints:
     N=r"\d+",
     seed=r"\d+",
+    # the folder of one of the config's scenes: the per-scene rules are written once over it
+    scene_dir="|".join(re.escape(scene["dir"]) for scene in SCENES),
+
+SCENE_BY_DIR = {scene["dir"]: scene for scene in SCENES}
+
+
+def implicit_scene(scene):
+    """The one scene of a config without `scenes:` (its folder is the results folder)."""
+    return scene["dir"] == RESULTS
+
+
+def scene_of(wildcards):
+    """The scene of a per-scene job (its wildcard scene_dir)."""
+    return SCENE_BY_DIR[wildcards.scene_dir]
 
 
 def all_run_dirs():
@@ -129,10 +145,19 @@ def all_hydro_dirs():
     return [hydro_dir(scene, N) for scene in SCENES for N in scene["N"]]
 
 
-def scene_run_dirs(ident):
-    """The run folders of scene `ident` (`scenes:`)."""
-    scene = SCENE_BY_ID[ident]
+def scene_run_dirs(scene):
+    """The run folders of one scene."""
     return [run_dir(N, s, scene) for N in scene["N"] for s in SEEDS]
+
+
+def sweep_figure_runs(scene):
+    """The run arguments of figure 6 of one scene: its run folders, and for a scene of
+    `scenes:` the --scene selection of its part of summary.json after them (in the one
+    argument, so that the implicit scene's command stays that of earlier results folders:
+    snakemake's code trigger would redraw their figure 6)."""
+    if implicit_scene(scene):
+        return scene_run_dirs(scene)
+    return [*scene_run_dirs(scene), "--scene", str(scene["phi"]), str(scene["alpha"])]
 
 
 def driver_settings(accuracy_settings=None, scene=None):
@@ -196,8 +221,6 @@ def resolved_config():
 
 def run_figure_dirs():
     """The per-run figure folders of figure_runs (first seed), of every scene holding the N."""
-    if not MULTI_SCENE:
-        return [f"{RESULTS}/figures/runs/N{N}_seed{SEEDS[0]}" for N in config.get("figure_runs", [])]
     return [f"{scene['dir']}/figures/runs/N{N}_seed{SEEDS[0]}" for scene in SCENES
             for N in config.get("figure_runs", []) if N in scene["N"]]
 
@@ -207,11 +230,8 @@ def final_targets():
         f"{RESULTS}/config.yaml",
         f"{RESULTS}/summary.json",
     ]
-    if not MULTI_SCENE:   # figure 6 of the one N-sweep, or of each scene
-        targets += [f"{RESULTS}/figures/fig6_sweep.png", f"{RESULTS}/figures/fig6_sweep.pdf"]
-    else:
-        targets += [f"{sc['dir']}/figures/fig6_sweep.{ext}" for sc in SCENES
-                    for ext in ("png", "pdf")]
+    # figure 6 of each scene
+    targets += [f"{sc['dir']}/figures/fig6_sweep.{ext}" for sc in SCENES for ext in ("png", "pdf")]
     targets += diagram_figure_files()
     targets += run_figure_dirs()
     if config.get("theory_figures", True):
@@ -258,10 +278,10 @@ def simulate_settings_record(wildcards):
     the config reruns no other run (and so no other analysis). A formula edit that changes a
     number reruns those simulations (the driver starts a run made with other numbers over:
     --plugin-changed restart); a comment edit reruns nothing."""
-    ident = dict(wildcards.items()).get("scene")
-    scene = SCENES[0] if ident is None else SCENE_BY_ID[ident]
+    scene = scene_of(wildcards)
     N = int(wildcards.N)
-    family = f"simulate_N{N}" if ident is None else f"simulate_{ident}_N{N}"
+    # the implicit scene's record keeps the name of folders made before scenes existed
+    family = f"simulate_N{N}" if implicit_scene(scene) else f"simulate_{scene['id']}_N{N}"
     return settings_record(family, {
         "driver": driver_settings(scene=scene), "plugin_fingerprint": _fingerprint(),
         "physics": run_settings(N, min(SEEDS), scene["accuracy"], scene).derived()})

@@ -33,46 +33,49 @@ rule theory_figures:
 
 rule run_figures:
     input:
-        marker=f"{RESULTS}/runs/N{{N}}/seed{{seed}}/run.complete",
-        analysis=f"{RESULTS}/runs/N{{N}}/seed{{seed}}/analysis.json",
-        hydro=lambda wc: hydro_dir(SCENES[0], wc.N),
+        marker="{scene_dir}/runs/N{N}/seed{seed}/run.complete",
+        analysis="{scene_dir}/runs/N{N}/seed{seed}/analysis.json",
+        hydro=lambda wc: hydro_dir(scene_of(wc), wc.N),
         code=ANALYSIS_CODE,
-        repair=repair_of(f"{RESULTS}/figures/runs/N{{N}}_seed{{seed}}"),
+        repair=repair_of("{scene_dir}/figures/runs/N{N}_seed{seed}"),
     output:
         report(
-            directory(f"{RESULTS}/figures/runs/N{{N}}_seed{{seed}}"),
+            directory("{scene_dir}/figures/runs/N{N}_seed{seed}"),
             patterns=["{name}.png"],
             caption="../report/run_figures.rst",
             category="Runs",
-            subcategory="N = {N}, seed {seed}",
+            subcategory="{scene_dir}: N = {N}, seed {seed}",
         ),
     log:
-        f"{RESULTS}/logs/figures/N{{N}}_seed{{seed}}.log",
+        "{scene_dir}/logs/figures/N{N}_seed{seed}.log",
     params:
-        run=lambda wc: run_dir(wc.N, wc.seed),
+        run=lambda wc: run_dir(wc.N, wc.seed, scene_of(wc)),
     shell:
         "{PY} -m analysis.figures.run_figures {params.run:q} --hydro {input.hydro:q}"
         " --out {output:q} > {log:q} 2>&1"
 
 
 rule sweep_figures:
+    # figure 6 of each scene: its E(t) tails (also where the N^3 tail law does not hold), B N^3
+    # and the shear-mode growth, from the scene's part of summary.json
     input:
         summary=f"{RESULTS}/summary.json",
-        markers=[f"{d}/run.complete" for d in all_run_dirs()],
+        markers=lambda wc: [f"{d}/run.complete" for d in scene_run_dirs(scene_of(wc))],
         code=ANALYSIS_CODE,
         settings=settings_record("sweep", {"runs": all_run_dirs()}),
-        repair=repair_of(f"{RESULTS}/figures/fig6_sweep.png", f"{RESULTS}/figures/fig6_sweep.pdf"),
+        repair=repair_of("{scene_dir}/figures/fig6_sweep.png", "{scene_dir}/figures/fig6_sweep.pdf"),
     output:
         png=report(
-            f"{RESULTS}/figures/fig6_sweep.png",
+            "{scene_dir}/figures/fig6_sweep.png",
             caption="../report/fig6.rst",
             category="Sweep",
+            subcategory="{scene_dir}",
         ),
-        pdf=f"{RESULTS}/figures/fig6_sweep.pdf",
+        pdf="{scene_dir}/figures/fig6_sweep.pdf",
     log:
-        f"{RESULTS}/logs/figures/fig6.log",
+        "{scene_dir}/logs/figures/fig6.log",
     params:
-        runs=all_run_dirs(),
+        runs=lambda wc: sweep_figure_runs(scene_of(wc)),
         stem=lambda wc, output: output.png[: -len(".png")],
     shell:
         "{PY} -m analysis.figures.sweep_figures --summary {input.summary:q}"
@@ -105,57 +108,3 @@ rule diagram_figures:
         "{PY} -m analysis.figures.diagram_figures --summary {input.summary:q}"
         " --out {params.stem:q} > {log:q} 2>&1"
 
-
-if MULTI_SCENE:
-    use rule run_figures as run_figures_scene with:
-        input:
-            marker=f"{RESULTS}/scenes/{{scene}}/runs/N{{N}}/seed{{seed}}/run.complete",
-            analysis=f"{RESULTS}/scenes/{{scene}}/runs/N{{N}}/seed{{seed}}/analysis.json",
-            hydro=lambda wc: hydro_dir(SCENE_BY_ID[wc.scene], wc.N),
-            code=ANALYSIS_CODE,
-            repair=repair_of(f"{RESULTS}/scenes/{{scene}}/figures/runs/N{{N}}_seed{{seed}}"),
-        output:
-            report(
-                directory(f"{RESULTS}/scenes/{{scene}}/figures/runs/N{{N}}_seed{{seed}}"),
-                patterns=["{name}.png"],
-                caption="../report/run_figures.rst",
-                category="Runs",
-                subcategory="{scene}, N = {N}, seed {seed}",
-            ),
-        log:
-            f"{RESULTS}/logs/figures/{{scene}}/N{{N}}_seed{{seed}}.log",
-        params:
-            run=lambda wc: run_dir(wc.N, wc.seed, SCENE_BY_ID[wc.scene]),
-
-
-if MULTI_SCENE:
-    localrules:
-        sweep_figures_scene,
-
-    # figure 6 of each scene: its E(t) tails (also where the N^3 tail law does not hold), B N^3
-    # and the shear-mode growth, from the scene's part of summary.json (--scene)
-    rule sweep_figures_scene:
-        input:
-            summary=f"{RESULTS}/summary.json",
-            markers=lambda wc: [f"{d}/run.complete" for d in scene_run_dirs(wc.scene)],
-            code=ANALYSIS_CODE,
-            settings=settings_record("sweep", {"runs": all_run_dirs()}),
-            repair=repair_of(f"{RESULTS}/scenes/{{scene}}/figures/fig6_sweep.png",
-                             f"{RESULTS}/scenes/{{scene}}/figures/fig6_sweep.pdf"),
-        output:
-            png=report(
-                f"{RESULTS}/scenes/{{scene}}/figures/fig6_sweep.png",
-                caption="../report/fig6.rst",
-                category="Sweep",
-                subcategory="{scene}",
-            ),
-            pdf=f"{RESULTS}/scenes/{{scene}}/figures/fig6_sweep.pdf",
-        log:
-            f"{RESULTS}/logs/figures/{{scene}}/fig6.log",
-        params:
-            runs=lambda wc: scene_run_dirs(wc.scene),
-            scene=lambda wc: f"{SCENE_BY_ID[wc.scene]['phi']} {SCENE_BY_ID[wc.scene]['alpha']}",
-            stem=lambda wc, output: output.png[: -len(".png")],
-        shell:
-            "{PY} -m analysis.figures.sweep_figures --summary {input.summary:q}"
-            " --scene {params.scene} --runs {params.runs:q} --out {params.stem:q} > {log:q} 2>&1"

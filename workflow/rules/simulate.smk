@@ -1,7 +1,8 @@
 # One simulation per N x seed. The run folder is NOT a snakemake output: the driver checkpoints
 # into it and resumes by itself when the same command is rerun, so snakemake must never delete
 # it. The output is a marker written only after run.json says "status": "complete"; a killed job
-# leaves no marker, and the rerun resumes from the checkpoint.
+# leaves no marker, and the rerun resumes from the checkpoint. One rule for every scene: its
+# folder is the wildcard scene_dir (common.smk: the results folder itself without `scenes:`).
 
 
 rule simulate:
@@ -16,14 +17,14 @@ rule simulate:
         # existing run folders are refused at plan time (common.smk: check_existing_runs).
         settings=simulate_settings_record,
         # a damaged finished run is moved aside and redone (product_checks.smk)
-        repair=repair_of(f"{RESULTS}/runs/N{{N}}/seed{{seed}}/run.complete"),
+        repair=repair_of("{scene_dir}/runs/N{N}/seed{seed}/run.complete"),
     output:
-        marker=f"{RESULTS}/runs/N{{N}}/seed{{seed}}/run.complete",
+        marker="{scene_dir}/runs/N{N}/seed{seed}/run.complete",
     log:
-        f"{RESULTS}/logs/simulate/N{{N}}_seed{{seed}}.log",
+        "{scene_dir}/logs/simulate/N{N}_seed{seed}.log",
     params:
-        run=lambda wc: run_dir(wc.N, wc.seed),
-        settings=driver_settings(),
+        run=lambda wc: run_dir(wc.N, wc.seed, scene_of(wc)),
+        settings=lambda wc: driver_settings(scene=scene_of(wc)),
         mpi=mpi_prefix,
     threads: RANKS  # one core per rank (the scheduler's count); SLURM: cpus_per_task=1 below
     resources:
@@ -41,24 +42,3 @@ rule simulate:
         " && echo complete > {output.marker:q}"
         " || {{ echo 'simulate: driver failed or run.json not complete (rerun to resume)' >> {log:q}; exit 1; }}"
 
-
-if MULTI_SCENE:
-    # `scenes:` (common.smk): the same driver command per scene, its runs under
-    # <results>/scenes/<id>/runs/, each scene's settings in its own record (common.smk,
-    # simulate_settings_record: a scene added to the config reruns nothing of the others).
-    wildcard_constraints:
-        scene=r"phi[0-9.e+-]+_alpha[0-9.e+-]+",
-
-    use rule simulate as simulate_scene with:
-        input:
-            built=ancient(PLUGIN_BUILT),
-            settings=simulate_settings_record,
-            repair=repair_of(f"{RESULTS}/scenes/{{scene}}/runs/N{{N}}/seed{{seed}}/run.complete"),
-        output:
-            marker=f"{RESULTS}/scenes/{{scene}}/runs/N{{N}}/seed{{seed}}/run.complete",
-        log:
-            f"{RESULTS}/logs/simulate/{{scene}}/N{{N}}_seed{{seed}}.log",
-        params:
-            run=lambda wc: run_dir(wc.N, wc.seed, SCENE_BY_ID[wc.scene]),
-            settings=lambda wc: driver_settings(scene=SCENE_BY_ID[wc.scene]),
-            mpi=mpi_prefix,
