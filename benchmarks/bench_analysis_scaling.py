@@ -5,7 +5,7 @@
 
 One synthetic frame per N (φ = 0.4: uniform positions, Maxwellian velocities and the box's
 shear wave at 2× the thermal speed), written as a gz dump and read back through
-analysis/io/trajectory.py, then each group's per-frame function of analysis.analyse timed on it.
+analysis/io/trajectory.py, then each group's per-frame function of analysis.stages.analyse timed on it.
 Time: CPU seconds of this process (time.process_time: on a shared machine wall time mostly
 measures the other jobs), one call (best of --repeat below 10⁶ disks). Memory: the peak of the
 call's Python allocations (tracemalloc; numpy's arrays included), over the frame itself.
@@ -27,8 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import analyse, coarsening, fourier, regimes, structure
 from analysis.io import trajectory
+from analysis.measure import coarsening, fourier, regimes, structure
+from analysis.stages import analyse
 from driver.run_files import RunFiles
 from driver.settings import RunSettings
 from physics.gas import box_length

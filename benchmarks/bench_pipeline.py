@@ -68,8 +68,8 @@ def job_records(workdir: Path) -> list[dict]:
 # the analysis functions timed in-process when one job of each replayed rule is run again
 # (module, owner, attribute, stage), and the rules replayed
 INNER = (
-    ("analysis.viscosity", "ShearViscosity", "compute", "viscosity rebuild"),
-    ("analysis.hydrodynamics", "ShearHydrodynamics", "run", "hydrodynamics solve"),
+    ("analysis.stages.viscosity", "ShearViscosity", "compute", "viscosity rebuild"),
+    ("analysis.models.hydrodynamics", "ShearHydrodynamics", "run", "hydrodynamics solve"),
 )
 REPLAYED = ("analyse", "sweep", "run_figures")
 

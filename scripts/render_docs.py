@@ -164,7 +164,7 @@ def route_comparison(summary: dict) -> str:
     """Issue 24's table: per N >= the goal's smallest N and quantity, the measured seed mean
     beside the zeroth order, the 1D Navier–Stokes (`_hydro`) and the shear-flow rheology
     (`_rheology`), each with its % gap; then ν measured against each route."""
-    from analysis.route_gaps import EXPONENT_GOAL, GOAL, GOAL_N_MIN
+    from analysis.present.route_gaps import EXPONENT_GOAL, GOAL, GOAL_N_MIN
 
     lines = ["| N | quantity | measured | zeroth order (Enskog D⊥) | 1D Navier–Stokes (`_hydro`) "
              "| 1D shear-flow rheology (`_rheology`) |", "|---" * 6 + "|"]
@@ -229,8 +229,8 @@ ABLATION_N = 400   # the ablation's size: the paper preset's figure run
 
 def ablation_theory(config: dict) -> dict:
     """The ablation table from the theory alone at the preset's φ, α, τ_end and N = 400
-    (analysis.hydrodynamics.ablation_table: 7 solves, ~1 min)."""
-    from analysis.hydrodynamics import ablation_table
+    (analysis.models.hydrodynamics.ablation_table: 7 solves, ~1 min)."""
+    from analysis.models.hydrodynamics import ablation_table
 
     inputs = {"N": ABLATION_N, "phi": float(config["phi"]), "alpha": float(config["alpha"]),
               "tau_end": float(config["tau_end"])}

@@ -522,7 +522,7 @@ def test_one_scene_and_scenes_plan_the_same_rules_in_one_layout(tmp_path):
                  f"{scene}/logs/simulate/N30_seed1.log"):
         assert path in two_out, path
     # figure 6 of the implicit scene: the command of earlier folders (no code-trigger redraw)
-    (command,) = re.findall(r"-m analysis\.figures\.sweep_figures .*", one_out)
+    (command,) = re.findall(r"-m analysis\.present\.figures\.sweep_figures .*", one_out)
     assert "--scene" not in command
     assert "--scene 0.4 0.85" in two_out
 

@@ -25,8 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.models import theory
-from analysis.models import transport
+from analysis.models import theory, transport
 from analysis.models.rheology import UniformShearRheology
 from analysis.stages.viscosity import (STEEP_FRACTION, WINDOW_TAU, NoShearState, ShearViscosity,
                                 rheology_at)
