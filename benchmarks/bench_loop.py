@@ -5,8 +5,8 @@
 
 Each variant is lammps_inputs/in.cooling_gas with one setting changed (VARIANTS: a neighbour
 skin, the neighbour check interval, spatial sorting, the ghost cutoff), written to a scratch
-copy; `go bare` runs the bare loop of tau_end n_c / kappa steps (the scene's at the Enskog rate), `go yes` the whole scene with fix
-ihs/rescale (plain lmp). Rounds interleave every variant (the shared machine's load hits all
+copy; `go bare` runs the bare loop of tau_end n_c / kappa steps (the scene's at the Enskog
+rate), `go yes` the whole scene with fix ihs/rescale (plain lmp). Rounds interleave every variant (the shared machine's load hits all
 alike); printed: CPU medians, each variant over `base` taken within a round, and what the
 physics gives (contact onsets and the spring/kinetic energy of the bare loop; tau, E_real,
 chunks of the scene), which a setting that misses no contact leaves at round-off.
