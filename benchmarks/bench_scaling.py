@@ -1,8 +1,9 @@
 """Cost of the production scene and of the per-frame analysis against N (and MPI ranks).
 
 1. Simulation: driver/scene.py's CoolingGasScene (lammps_inputs/in.cooling_gas: pair ihs/disk,
-   fix nve/disk, neighbour skin and the driver's settings: φ = 0.4, α = 0.85, κ = 0.02, n_c = 20),
-   from the driver's initial state. Microseconds per atom-step after a warm-up, the fastest of
+   fix nve/disk, neighbour skin; φ = 0.4, α = 0.85 at the 1 % target's setting, SCENE), from
+   the driver's initial state, without fix ihs/rescale (it ends a run at its stops: the timed
+   runs would stop early). Microseconds per atom-step after a warm-up, the fastest of
    3 timings, for every N on 1 and 2 ranks, all in one invocation, the rank counts interleaved
    per N (these shared machines vary ±25% and more between runs: compare the ratios).
 2. Analysis: what one dump costs in analysis/ on a synthetic frame of N disks (uniform
@@ -39,11 +40,19 @@ RANKS = (1, 2)
 ATOM_STEPS = 3e7           # per timing: ~1–2 s at 0.05 µs per atom-step
 WARMUP_FRACTION = 0.2      # neighbour lists and caches settle first (not timed)
 MIN_STEPS = 100
+# the setting the 1 % accuracy target picks at alpha 0.85, phi 0.4 (driver/trade_table.json)
+SCENE_TARGET = 0.01
 REPEATS = 3                # timings per (N, ranks); the fastest is reported
 ANALYSIS_REPEATS = 5
 
 
 # ------------------------------------------------------------------------------ simulation
+def scene_settings(N):
+    from driver.settings import RunSettings, accuracy_setting
+    chosen, _ = accuracy_setting(SCENE_TARGET, RunSettings.alpha, RunSettings.phi)
+    return RunSettings(N=N, **chosen)
+
+
 def simulation_worker(sizes, atom_steps) -> None:
     """On every rank of COMM_WORLD: time the production scene for each N; rank 0 prints JSON.
 
@@ -51,16 +60,14 @@ def simulation_worker(sizes, atom_steps) -> None:
     machine the minimum is the cost of the code, the rest is other processes' load."""
     from mpi4py import MPI
     from driver.scene import CoolingGasScene
-    from driver.settings import RunSettings
-
     comm = MPI.COMM_WORLD
     results = {}
     with tempfile.TemporaryDirectory(prefix="bench_scaling_") as tmp:
         tmp = comm.bcast(tmp, root=0)
         for N in sizes:
-            settings = RunSettings(N=N)
+            settings = scene_settings(N)
             scene = CoolingGasScene(settings, Path(tmp) / f"log_{N}_{comm.Get_rank()}.lammps",
-                                    comm)
+                                    comm, rescale=False)
             steps = max(MIN_STEPS, int(atom_steps / N / REPEATS))
             scene.setup()
             scene.run(max(1, int(WARMUP_FRACTION * steps * REPEATS)))
@@ -232,8 +239,9 @@ def main(argv=None) -> int:
     start = time.perf_counter()
     print(f"(load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)\n")
     if not args.skip_sim:
-        print("### Simulation: production scene (ihs/disk + nve/disk), φ = 0.4, α = 0.85, "
-              "κ = 0.02, n_c = 20\n")
+        s = scene_settings(400)
+        print(f"### Simulation: production scene (ihs/disk + nve/disk), φ = {s.phi}, "
+              f"α = {s.alpha}, κ = {s.kappa}, n_c = {s.steps_per_contact}, no fix ihs/rescale\n")
         print(simulation_table(args.sizes, args.ranks, args.atom_steps) + "\n")
     if not args.skip_analysis:
         print("### Analysis per frame (synthetic frame, φ = 0.4, cell side 2σ)\n")
