@@ -15,12 +15,14 @@ chunks of the scene), which a setting that misses no contact leaves at round-off
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import shlex
 import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -94,6 +96,7 @@ def main(argv=None) -> int:
                          f"{', '.join(VARIANTS)}; got {args.variants}")
     settings = settings_of(options)
     steps = round(settings.tau_end * settings.steps_per_contact / settings.kappa)
+    load = os.getloadavg()[0]
     scratch = Path(tempfile.mkdtemp(prefix="bench_loop_"))
     try:
         data = scratch / "init.data"
@@ -107,7 +110,9 @@ def main(argv=None) -> int:
                 timing = timed_process(cmd, cwd=ROOT)
                 if round_index:
                     times[key].append(timing)
-        print(f"# bench_loop {' '.join(options)}, {args.repeats} rounds, bare steps {steps}")
+        print(f"# bench_loop {' '.join(options)}, {args.repeats} rounds, bare steps {steps}, "
+              f"{time.strftime('%d %b %Y %H:%M UTC', time.gmtime())}, load average {load:.2f} "
+              f"(start) {os.getloadavg()[0]:.2f} (end)")
         print("| go | variant | CPU s | / base (CPU, pair by pair) | wall s | ends with |")
         print("| --- | --- | --- | --- | --- | --- |")
         for go, name in runs:
