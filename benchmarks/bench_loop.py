@@ -43,6 +43,9 @@ VARIANTS = {
     "skin0.4": ({"skin": "0.4"}, []),
     "every2": ({}, [(NEIGH, "neigh_modify    delay 0 every 2 check yes")]),
     "every5": ({}, [(NEIGH, "neigh_modify    delay 0 every 5 check yes")]),
+    # a rebuild every K steps, unchecked: no missed contact while 2 K v_max dt <= skin
+    "rebuild10": ({}, [(NEIGH, "neigh_modify    delay 0 every 10 check no")]),
+    "rebuild20": ({}, [(NEIGH, "neigh_modify    delay 0 every 20 check no")]),
     "sort1000": ({}, [(SORT, "atom_modify     map array sort 1000 1.0")]),
     "comm2": ({}, [(COMM, "comm_modify     vel yes cutoff 2.0")]),
 }
