@@ -85,9 +85,10 @@ class RestartReader:
         try:
             if self._lmp is None:
                 from mpi4py import MPI
-                from lammps import lammps
-                self._lmp = lammps(comm=MPI.COMM_SELF,
-                                   cmdargs=["-screen", "none", "-log", "none", "-nocite"])
+
+                from driver.lammps_instance import lammps_module
+                self._lmp = lammps_module().lammps(
+                    comm=MPI.COMM_SELF, cmdargs=["-screen", "none", "-log", "none", "-nocite"])
                 command_with_path(self._lmp, "plugin load {path}", self.plugin, "plugin")
             else:
                 self._lmp.command("clear")      # keeps the plugin loaded

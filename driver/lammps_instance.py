@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import sys
+import types
 from pathlib import Path
 
 PMI_VARIABLES = ("PMI_FD", "PMI_RANK", "PMI_SIZE", "PMI_JOBID")
@@ -28,11 +30,27 @@ def forget_lost_pmi(environ=os.environ) -> bool:
         return True
 
 
+def lammps_module():
+    """The lammps package, mpi4py imported first (it loads libmpi.so.12 for lammps).
+
+    Imported without running lammps.executable: that module, the `lmp` console script's, reads
+    the mpich wheel's whole file list through importlib.metadata at import (~0.06 s of every
+    driver process's start-up, docs/performance.md §4c) only to put libmpi on LD_LIBRARY_PATH
+    for child processes, and a driver process starts none; `lmp` itself is unaffected."""
+    from mpi4py import MPI  # noqa: F401
+    if "lammps" not in sys.modules:
+        sys.modules["lammps.executable"] = types.ModuleType("lammps.executable")
+        try:
+            import lammps  # noqa: F401
+        finally:
+            del sys.modules["lammps.executable"]     # a later explicit import gets the real one
+    return sys.modules["lammps"]
+
+
 def new_lammps(comm=None, log: str | Path | None = None, screen: bool = False, plugin: bool = True):
     """A LAMMPS instance on `comm` (default: this process alone) with ihs/disk loaded."""
     forget_lost_pmi()
-    from mpi4py import MPI  # noqa: F401  (must come before lammps: it loads libmpi.so.12)
-    from lammps import lammps
+    lammps = lammps_module().lammps
 
     from driver.plugin import load_plugin
 

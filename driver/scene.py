@@ -83,8 +83,8 @@ class CoolingGasScene:
 
     def __init__(self, settings: RunSettings, log_path: Path, comm, restart: Path | None = None,
                  plugin: Path | None = None, rescale: bool = True):
-        from mpi4py import MPI  # noqa: F401  (must precede the lammps import: libmpi)
-        from lammps import lammps
+        from driver.lammps_instance import lammps_module
+        lammps = lammps_module().lammps
 
         self.settings = settings
         self.comm = comm

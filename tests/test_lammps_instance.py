@@ -50,3 +50,16 @@ def test_a_lammps_instance_starts_where_the_pmi_socket_was_lost():
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          timeout=60)
     assert out.returncode == 0 and out.stdout.split() == ["ok", "1"], out.stderr[-1500:]
+
+
+def test_lammps_is_imported_without_its_console_scripts_metadata_read():
+    # lammps.executable reads mpich's file list via importlib.metadata (~0.06 s of start-up);
+    # the driver's instances skip it, a later explicit import still gets the real module
+    code = ("import sys\nfrom driver.lammps_instance import lammps_module\n"
+            "lmp = lammps_module().lammps(cmdargs=['-screen', 'none', '-log', 'none'])\n"
+            "lmp.command('units lj'); lmp.close()\n"
+            "skipped = [m for m in ('importlib.metadata', 'lammps.executable') if m in sys.modules]\n"
+            "import lammps.executable\nprint(skipped, hasattr(lammps.executable, 'lmp'))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, cwd=ROOT)
+    assert done.stdout.strip() == "[] True", done.stderr[-2000:]
