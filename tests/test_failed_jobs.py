@@ -61,6 +61,8 @@ def test_a_failing_run_prints_its_reason_with_the_local_profile(snakemake_workdi
     assert result.returncode != 0
     # paths as snakemake has them: relative to its working directory
     log = "results/test/logs/simulate/N30_seed1.log"
-    assert f"Failed: simulate (N=30, seed=1); last lines of {log}:" in out, out[-3000:]
+    # the scene folder is a wildcard of every per-run rule (one layout: workflow/rules/)
+    assert (f"Failed: simulate (scene_dir=results/test, N=30, seed=1); last lines of {log}:"
+            in out), out[-3000:]
     assert ("    python -m driver run: results/test/runs/N30/seed1/run.json is not valid JSON"
             in out), out[-3000:]
