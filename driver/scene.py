@@ -10,6 +10,7 @@ collective: call it on all ranks.
 
 from __future__ import annotations
 
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,9 @@ from driver.lammps_paths import command_with_path, lammps_word
 from driver.rank0 import on_rank0
 from driver.rescaling import FIX_COLUMNS, FIX_VECTOR, fix_variables
 from driver.settings import RunSettings
+
+# RunSettings' defaults (one place: the dataclass) for what a run.json may lack
+_DEFAULTS = {f.name: f.default for f in fields(RunSettings)}
 
 SCRIPT = Path(__file__).resolve().parent.parent / "lammps_inputs" / "in.cooling_gas"
 
@@ -31,6 +35,45 @@ def find_plugin() -> Path:
 
 def _lammps_number(x: float) -> str:
     return repr(float(x))      # shortest text that reads back to the same double
+
+
+# --- the scene's LAMMPS commands: the one builder (the driver's in.cooling_gas is checked equal
+# to it in tests/test_scene.py; the viscosity rebuild and the plan check run it) -------
+def box_commands(L: float) -> list[str]:
+    """The empty periodic 2D box of side L (one atom type of mass 1), atoms kept in id order."""
+    L = _lammps_number(L)
+    return ["units lj", "dimension 2", "boundary p p p", "atom_style atomic",
+            # no spatial sorting: a resumed run must keep the atom order of the uninterrupted one
+            "atom_modify map array sort 0 0",
+            f"region box block 0 {L} 0 {L} -0.5 0.5", "create_box 1 box", "mass 1 1.0"]
+
+
+def pair_commands(alpha: float, contact_time: float = 1.0, diameter: float = 1.0,
+                  calibrate: bool | None = None) -> list[str]:
+    """The pair style alone: ihs/disk with its one type pair (and the ghost velocities its
+    dashpot needs). calibrate None: RunSettings' default."""
+    calibrate = _DEFAULTS["calibrate"] if calibrate is None else calibrate
+    return ["comm_modify vel yes", f"pair_style ihs/disk calibrate {'yes' if calibrate else 'no'}",
+            f"pair_coeff * * restitution {_lammps_number(alpha)} contact_time "
+            f"{_lammps_number(contact_time)} diameter {_lammps_number(diameter)}"]
+
+
+def dynamics_commands(dt: float, skin: float | None = None) -> list[str]:
+    """Neighbour lists, time step, the plugin's integrator and the pair's counters (compute cp).
+    skin None: RunSettings' default."""
+    skin = _DEFAULTS["skin"] if skin is None else skin
+    return [f"neighbor {_lammps_number(skin)} bin", "neigh_modify delay 0 every 1 check yes",
+            f"timestep {_lammps_number(dt)}", "fix integrate all nve/disk",
+            "compute cp all pair ihs/disk"]
+
+
+def interaction_commands(values) -> list[str]:
+    """pair_commands + dynamics_commands of a run's settings: a RunSettings or a run.json
+    mapping (alpha, contact_time, diameter, dt; calibrate, skin: RunSettings' defaults)."""
+    get = values.get if hasattr(values, "get") else lambda k, d=None: getattr(values, k, d)
+    return (pair_commands(float(get("alpha")), float(get("contact_time")),
+                          float(get("diameter")), get("calibrate"))
+            + dynamics_commands(float(get("dt")), get("skin")))
 
 
 def script_variables(settings: RunSettings, plugin: Path, restart: Path | None = None,

@@ -390,6 +390,23 @@ def gathered_state(lmp):
             np.ctypeslib.as_array(v).reshape(n, 3)[:, :2].copy())
 
 
+class CommandLog:
+    """A stand-in LAMMPS instance that records its commands and runs nothing (who builds which
+    lines: tests of driver.scene's users)."""
+
+    def __init__(self):
+        self.commands = []
+
+    def command(self, line):
+        self.commands.append(line)
+
+    def create_atoms(self, *args):
+        pass
+
+    def close(self):
+        pass
+
+
 def lammps_gas_settings(N, phi, alpha, kappa=0.01, steps_per_contact=10):
     """The settings analysis.stages.viscosity.rebuild takes for an N-disk gas at φ, α, κ."""
     from analysis.models import theory

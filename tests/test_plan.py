@@ -7,6 +7,7 @@ import pytest
 import yaml
 from snakemake.utils import update_config, validate
 
+from conftest import CommandLog
 from workflow.plan import Plan
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -90,6 +91,24 @@ def test_the_restitution_guard_asks_the_plugin_in_the_main_process_only(monkeypa
 
     monkeypatch.setattr(driver.lammps_instance, "new_lammps", no_lammps)
     plan_of(GUARDED, scenes=True).check(main=False)
+
+
+def test_the_restitution_guard_asks_the_drivers_scene_builder(monkeypatch, tmp_path):
+    # one text of the pair style (driver.scene): the guard runs the lines the driver runs
+    import driver.lammps_instance
+    import driver.plugin
+    from driver import scene
+
+    lmp = CommandLog()
+    monkeypatch.setattr(driver.lammps_instance, "new_lammps", lambda plugin=False: lmp)
+    monkeypatch.setattr(driver.plugin, "load_plugin", lambda lmp, path: None)
+    monkeypatch.setattr(scene, "pair_commands", lambda alpha, **kw: [f"pair {alpha} {kw}"])
+    plugin = tmp_path / "ihsdiskplugin.so"
+    plugin.write_text("")
+    files = ("config.yaml", "config/test.yaml", "config/test_scenes.yaml")
+    Plan(merged_test_config(GUARDED, files), "results/test", plugin, ROOT).check_restitution_guard()
+    assert "pair 0.5 {'calibrate': False}" in lmp.commands
+    assert lmp.commands[:8] == scene.box_commands(5.0)
 
 
 @pytest.mark.parametrize("launcher, message", [

@@ -9,7 +9,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from analysis.stages import viscosity
-from conftest import lammps_gas_settings, lattice_gas, shear_wave_gas, write_dump
+from conftest import CommandLog, lammps_gas_settings, lattice_gas, shear_wave_gas, write_dump
 from physics.contracts import FRAME_COLUMNS, dump_name
 
 L, N_STRIPS = 28.0, 8
@@ -123,6 +123,21 @@ def test_strip_sample_refuses_bad_parameters():
                          ({"window_tau": 1, "sample_tau": 2}, "sample_tau")):
         with pytest.raises(ValueError, match=name):
             viscosity.ShearViscosity(**kwargs)
+
+
+def test_rebuild_runs_the_drivers_scene_builder(monkeypatch):
+    # the run's scene as the driver builds it (driver.scene, one text): the pair style lines
+    # come from its builder, with the run's own settings
+    from driver import scene
+
+    monkeypatch.setattr(scene, "pair_commands", lambda *args: [f"pair {args}"])
+    settings = lammps_gas_settings(100, 0.4, 0.85)
+    positions, velocities = lattice_gas(np.random.default_rng(2), settings)
+    lmp = viscosity.rebuild(positions, velocities, settings, lmp=CommandLog())
+    assert f"pair {(0.85, settings['contact_time'], 1.0, True)}" in lmp.commands
+    assert not [c for c in lmp.commands if c.startswith("pair_")]
+    assert lmp.commands[:8] == scene.box_commands(settings["L"])
+    assert scene.dynamics_commands(settings["dt"], 0.25) == lmp.commands[9:14]
 
 
 def test_per_atom_virial_summed_per_strip_is_the_global_virial():

@@ -231,16 +231,15 @@ class Plan:
             return
         from driver.lammps_instance import new_lammps
         from driver.plugin import load_plugin
+        from driver.scene import box_commands, pair_commands
 
         for (alpha, nc), scene in todo.items():
             lmp = new_lammps(plugin=False)
             try:
                 load_plugin(lmp, Path(self.plugin))
-                for line in ["units lj", "dimension 2", "atom_style atomic",
-                             "region box block 0 5 0 5 -0.5 0.5", "create_box 1 box", "mass 1 1.0",
-                             "comm_modify vel yes", "pair_style ihs/disk calibrate no",
-                             f"pair_coeff * * restitution {alpha} contact_time 1.0 diameter 1.0",
-                             f"timestep {1.0 / nc!r}", "run 0"]:
+                # the driver's scene (driver.scene), empty: the guard needs only the pair style
+                for line in (box_commands(5.0) + pair_commands(alpha, calibrate=False)
+                             + [f"timestep {1.0 / nc!r}", "run 0"]):
                     lmp.command(line)
             except Exception as exc:    # LAMMPS raises a bare Exception with the style's message
                 message = str(exc).replace("ERROR: ", "").split(" (plugins/")[0]

@@ -184,33 +184,26 @@ def check_settings(settings):
 
 def rebuild(positions, velocities, settings, lmp=None):
     """A LAMMPS instance holding the given 2D state (sim velocities) with the run's pair style,
-    integrator and neighbour settings (lammps_inputs/in.cooling_gas), and the per-atom virial."""
+    integrator and neighbour settings (driver.scene's builder, the lines the driver runs), and
+    the per-atom virial."""
     from driver.lammps_instance import new_lammps
+    from driver.scene import box_commands, interaction_commands
 
     check_settings(settings)
     lmp = new_lammps() if lmp is None else lmp
     L = float(settings["L"])
     N = len(positions)
-    for command in ("units lj", "dimension 2", "boundary p p p", "atom_style atomic",
-                    "atom_modify map array sort 0 0",
-                    f"region box block 0 {L!r} 0 {L!r} -0.5 0.5", "create_box 1 box",
-                    "mass 1 1.0"):
+    for command in box_commands(L):
         lmp.command(command)
     x = np.zeros((N, 3))
     x[:, :2] = positions_in_box(positions, L, n_min=2)[0]   # a collision needs two disks
     v = np.zeros((N, 3))
     v[:, :2] = velocities
     lmp.create_atoms(N, list(range(1, N + 1)), [1] * N, x.ravel().tolist(), v.ravel().tolist())
-    calibrate = "yes" if settings.get("calibrate", True) else "no"
-    for command in ("comm_modify vel yes", f"pair_style ihs/disk calibrate {calibrate}",
-                    f"pair_coeff * * restitution {float(settings['alpha'])!r} contact_time "
-                    f"{float(settings['contact_time'])!r} diameter {float(settings['diameter'])!r}",
-                    f"neighbor {float(settings.get('skin', 0.25))!r} bin",
-                    "neigh_modify delay 0 every 1 check yes",
-                    f"timestep {float(settings['dt'])!r}", "fix integrate all nve/disk",
-                    "compute cp all pair ihs/disk",
-                    "compute virial_atom all stress/atom NULL virial",
-                    "thermo_style custom step c_cp[1]", "thermo_modify norm no", "thermo 0"):
+    # the run's own pair style, integrator and neighbour settings (driver.scene: the driver's)
+    for command in interaction_commands(settings) + [
+            "compute virial_atom all stress/atom NULL virial",
+            "thermo_style custom step c_cp[1]", "thermo_modify norm no", "thermo 0"]:
         lmp.command(command)
     return lmp
 
