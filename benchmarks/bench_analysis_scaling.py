@@ -11,7 +11,7 @@ measures the other jobs), one call (best of --repeat below 10⁶ disks). Memory:
 call's Python allocations (tracemalloc; numpy's arrays included), over the frame itself.
 A group whose direct Fourier sums need more than MAX_TERMS disks × modes (gigabytes of phases)
 is not run and says so. --crossover: S(k) by direct sums against the counts grid at small N,
-the measurement behind analysis/structure.py DIRECT_SUM_MAX_TERMS.
+the measurement behind analysis/measure/structure.py DIRECT_SUM_MAX_TERMS.
 """
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ def growth_terms(frame) -> float:
 
 
 def groups_of(frame) -> dict:
-    """The per-frame work of each analysis group (analysis/analyse.py) on one frame."""
+    """The per-frame work of each analysis group (analysis/stages/analyse.py) on one frame."""
     shear = analyse.shear_fit_of(frame)
     return {
         "shear state (final_state, temperature_decay, late_state)":

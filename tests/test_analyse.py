@@ -162,7 +162,7 @@ def test_viscosity_is_skipped_above_its_N_with_the_reason(monkeypatch):
 
     monkeypatch.setattr(viscosity.ShearViscosity, "compute", rebuilt)
     N = viscosity.N_MAX + 1
-    with pytest.raises(ValueError, match=rf"N = {N} > {viscosity.N_MAX} \(analysis/viscosity"
+    with pytest.raises(ValueError, match=rf"N = {N} > {viscosity.N_MAX} \(analysis/stages/viscosity"
                                          rf".py N_MAX\).*s a dump here"):
         analyse._viscosity(None, {}, [], N, 0.4, 0.85, 200.0, 2.0)
 

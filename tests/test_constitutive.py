@@ -1,4 +1,4 @@
-"""Tests of analysis/constitutive.py: per-strip points from a planted window, the a* bins, the
+"""Tests of analysis/stages/constitutive.py: per-strip points from a planted window, the a* bins, the
 CLI's refusals, and the figure (pure numpy and matplotlib: no LAMMPS)."""
 
 from types import SimpleNamespace

@@ -1,4 +1,4 @@
-"""analysis/hydro_product.py: the 1D hydrodynamics solved once per (φ, α, N) and kept, so the
+"""analysis/stages/hydro_product.py: the 1D hydrodynamics solved once per (φ, α, N) and kept, so the
 sweep and the run figures read it instead of solving again."""
 import json
 import math

@@ -181,7 +181,7 @@ def test_report_works_on_a_run_by_hand_with_the_drivers_defaults(tmp_path, capsy
 
 
 def test_summary_adds_the_predictive_route_with_its_goal_and_gaps(run_dir, tmp_path, capsys):
-    # --summary: the route's reading for this run's N (analysis/route_gaps.py) under the table
+    # --summary: the route's reading for this run's N (analysis/present/route_gaps.py) under the table
     meta = analyse.analyse_run(run_dir)["meta"]
     run = {"N": meta["N"], "phi": meta["phi"], "alpha": meta["alpha"]}
     for key in ("shear_amplitude_over_v0", "E_over_T", "decay_rate", "B"):

@@ -1,4 +1,4 @@
-"""Tests of analysis/route_gaps.py: the predictive route's reading against the measurement
+"""Tests of analysis/present/route_gaps.py: the predictive route's reading against the measurement
 (the 5 % goal, the 3 s.e. agreement, the named known gaps; never a PROBLEM)."""
 
 import pytest

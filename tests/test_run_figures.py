@@ -219,7 +219,7 @@ def test_figures_4_5_7_draw_both_closures_of_the_hydrodynamics(run_dir, monkeypa
 
 def test_figures_4_5_7_draw_the_stored_hydrodynamics_without_solving(run_dir, tmp_path,
                                                                       monkeypatch):
-    # the pipeline's hydrodynamics product (analysis/hydro_product.py) of the run's scene: both
+    # the pipeline's hydrodynamics product (analysis/stages/hydro_product.py) of the run's scene: both
     # closures drawn from it, no solve in the figures' process
     from analysis.stages import hydro_product
     from analysis.models import hydrodynamics

@@ -444,7 +444,7 @@ def test_rheology_entry_solves_the_scene_from_alpha_phi_N_alone():
 
 
 def test_hydro_entry_reads_the_stored_product_instead_of_solving(tmp_path, monkeypatch):
-    # the pipeline's hydrodynamics rule solved it (analysis/hydro_product.py): the sweep takes
+    # the pipeline's hydrodynamics rule solved it (analysis/stages/hydro_product.py): the sweep takes
     # its entry as stored, and a closure stored as an error is NaN with that reason
     from analysis.models import hydrodynamics
 

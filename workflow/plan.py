@@ -101,7 +101,7 @@ class Plan:
 
 
     def scene_sizes(self, N, phi, alpha, where):
-        """The scene's sizes: the list as given, or N auto resolved by analysis/regimes.py
+        """The scene's sizes: the list as given, or N auto resolved by analysis/measure/regimes.py
         auto_sizes with the config's auto_N; refused when the window holds no size."""
         if N != "auto":
             return sorted(N), None

@@ -464,7 +464,7 @@ def solve(N, phi, alpha, tau_end, model=transport.GARZO_DUFTY, M=None, cfl=CFL,
 
 
 def solution_entry(history: HydroHistory, tau_fit_min=TAIL_TAU_MIN) -> dict:
-    """solve()'s entry of a solution already run (analysis/hydro_product.py stores both)."""
+    """solve()'s entry of a solution already run (analysis/stages/hydro_product.py stores both)."""
     s = history.scene
     result = predictions(history, tau_fit_min)
     a_max, factor = shear_thinning_estimate(history)

@@ -370,7 +370,7 @@ def main(argv=None):
     parser.add_argument("--summary", type=Path, metavar="SUMMARY",
                         help="a summary.json of python -m analysis sweep holding this run's N: "
                              "also read the predictive route (its <key>_rheology) against the "
-                             "seed mean, goal and known gaps (analysis/route_gaps.py)")
+                             "seed mean, goal and known gaps (analysis/present/route_gaps.py)")
     args = parser.parse_args(argv)
     summary = None
     if args.summary is not None:

@@ -376,7 +376,7 @@ def _viscosity(run_dir, settings, frames, N, phi, alpha, tau_fit_min, window_tau
     if not window_tau:
         raise ValueError("viscosity window 0 (--viscosity-window-tau 0): not measured")
     if N > viscosity.N_MAX:
-        raise ValueError(f"N = {N} > {viscosity.N_MAX} (analysis/viscosity.py N_MAX): the "
+        raise ValueError(f"N = {N} > {viscosity.N_MAX} (analysis/stages/viscosity.py N_MAX): the "
                          f"LAMMPS rebuild of each late dump costs ~0.3 s x N/400 "
                          f"({0.3 * N / 400:.0f} s a dump here) in one process; not measured")
     try:

@@ -1,10 +1,10 @@
 """The constitutive law of the late shear state, tested on runs: per strip, the measured shear
 viscosity over Navier–Stokes', η_eff/η_GD, and the measured normal stress difference
 N1/p = (P_ff − P_gg)/p, against the strip's reduced shear rate a* = |γ̇|/ω, beside the
-uniform-shear-flow rheology of analysis/rheology.py at the same strip's φ and a* (the
+uniform-shear-flow rheology of analysis/models/rheology.py at the same strip's φ and a* (the
 hydrodynamics' `rheology` closure; nothing is fitted).
 
-The strips are analysis/viscosity.py's (each late dump rebuilt and run on for `window_tau`):
+The strips are analysis/stages/viscosity.py's (each late dump rebuilt and run on for `window_tau`):
 every (window, strip) is one point. Runs are grouped by (α, N); a group's points are put in
 `bins` bins of a* holding equal numbers of points, and per bin the mean ± s.e. over its points
 is given of the measurement and the rheology's value at each point's φ and a* (so the two are

@@ -4,9 +4,9 @@ so neither solves again:
 
 * ``DIR/hydro.json``: {"N", "phi", "alpha", "tau_end", "closures": {closure: solve()'s entry,
   or {"error": why it did not solve}}}: what the sweep's "<key>_hydro" / "<key>_rheology"
-  numbers are made from (analysis/sweep.py --hydro);
+  numbers are made from (analysis/stages/sweep.py --hydro);
 * ``DIR/<closure>.npz``: the solution's records and final state (a HydroHistory): what the run
-  figures 4, 5, 7 draw (analysis/figures/run_figures.py --hydro).
+  figures 4, 5, 7 draw (analysis/present/figures/run_figures.py --hydro).
 
     python -m analysis.stages.hydro_product --N 400 --phi 0.4 --alpha 0.85 --tau-end 600 --out DIR
 """

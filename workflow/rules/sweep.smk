@@ -6,7 +6,7 @@ localrules:
 
 
 rule hydrodynamics:
-    # needs no run: solved beside the simulations (analysis/hydro_product.py)
+    # needs no run: solved beside the simulations (analysis/stages/hydro_product.py)
     input:
         code=ANALYSIS_CODE,
     output:
