@@ -316,6 +316,17 @@ def test_regime_history_of_every_dump(tmp_path):
     json.dumps(result)            # plain JSON types throughout
 
 
+def test_late_regime_is_the_classifier_of_the_late_dumps(tmp_path):
+    # what the sweep reads instead of the dumps: regimes.classify_run of the same folder
+    from analysis.measure import regimes
+    from conftest import write_synthetic_run
+    run = write_synthetic_run(tmp_path / "run")
+    stored = analyse.analyse_run(run.path, viscosity_window_tau=0)["late_regime"]
+    assert regimes.RegimeMeasurement.from_dict(stored) == regimes.classify_run(run.path)
+    assert stored["window"] == [1.0, 2.0] and stored["late_from"] == regimes.LATE_FROM
+    json.dumps(stored)
+
+
 def test_coarsening_exponents_of_planted_laws():
     # ξ ∝ τ^½, ℓ ∝ τ^0.3, T̄ ∝ t^−3/2 at 12 dumps, E ∝ τ^−1 in the timeseries: each exponent
     # exact (no noise: 1e-9), its window the late records, its prediction beside it

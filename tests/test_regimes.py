@@ -172,6 +172,26 @@ def test_classify_frames_averages_the_amplitude(synthetic_run):
         regimes.classify_run(synthetic_run.path, late_from=1.5)
 
 
+def test_late_frames_keep_the_second_half_in_tau():
+    from types import SimpleNamespace
+    frames = [SimpleNamespace(tau=tau) for tau in (1.0, 4.0, 5.0, 10.0)]
+    assert [f.tau for f in regimes.late_frames(frames)] == [5.0, 10.0]   # τ >= 0.5 · 10
+    assert [f.tau for f in regimes.late_frames(frames, late_from=0.0)] == [1.0, 4.0, 5.0, 10.0]
+    with pytest.raises(ValueError, match="late_from"):
+        regimes.late_frames(frames, late_from=-0.1)
+    with pytest.raises(ValueError, match="at least one frame"):
+        regimes.late_frames([])
+
+
+def test_regime_measurement_round_trips_through_json(synthetic_run):
+    import json
+    measured = regimes.classify_run(synthetic_run.path)
+    back = regimes.RegimeMeasurement.from_dict(json.loads(json.dumps(measured.as_dict())))
+    assert back == measured                 # JSON keeps every float's repr: exact
+    with pytest.raises(ValueError, match="cluster_threshold"):
+        regimes.RegimeMeasurement.from_dict({"regime": "shear"})
+
+
 def test_command_prints_the_scenes_table_of_a_summary(tmp_path, capsys):
     import json
 

@@ -177,6 +177,7 @@ def test_one_scene_summary_has_the_scenes_contract_with_the_measured_regime(tmp_
 
     run = write_synthetic_run(tmp_path / "N400" / "seed7")
     write_run(run.path, 400, 7, {})           # its analysis.json (run.json: the same scene)
+    _add_late_regime(run.path)
     summary = sw.SizeSweep().compute([run.path]).summary
     assert "sweep" in summary and "sweeps" not in summary
     (entry,) = summary["scenes"]
@@ -210,7 +211,8 @@ def test_two_scenes_are_swept_apart_and_listed_in_the_scenes_contract(tmp_path):
                                                       (0.85, 400)]
     # theory: α = 0.7 has its window at ~71-390 (N_shear, N_heat of theory.size_window)
     assert [e["regime_theory"] for e in scenes] == ["homogeneous", "clusters", "shear", "shear"]
-    assert all(e["regime_measured"] is None and "dumps" in e["regime_note"] for e in scenes)
+    assert all(e["regime_measured"] is None and "analyse the run again" in e["regime_note"]
+               for e in scenes)
     assert summary["regime_agreement"] == {"agree": 0, "total": 0}
 
 
@@ -229,10 +231,46 @@ def test_regime_agreement_counts_the_measured_sizes(tmp_path):
     # the same planted shear state labelled N = 2000 (k0 below k*_H: theory says clusters)
     other = write_synthetic_run(tmp_path / "other")
     write_run(other.path, 2000, 7, {})
+    for run in (shear, other):
+        _add_late_regime(run.path)
     summary = sw.SizeSweep().compute([shear.path, other.path]).summary
     assert [e["regime_theory"] for e in summary["scenes"]] == ["shear", "clusters"]
     assert [e["regime_measured"] for e in summary["scenes"]] == ["shear", "shear"]
     assert summary["regime_agreement"] == {"agree": 1, "total": 2}
+
+
+def _add_late_regime(folder, **changes):
+    """analysis.json "late_regime" as the analysis writes it, from the folder's dumps."""
+    from analysis.measure import regimes
+    _add_to_analysis(folder, late_regime={**regimes.classify_run(folder).as_dict(), **changes})
+
+
+def test_the_regime_is_read_from_analysis_json_not_the_dumps(tmp_path):
+    from conftest import write_synthetic_run
+    run = write_synthetic_run(tmp_path / "run")
+    write_run(run.path, 400, 7, {})
+    _add_late_regime(run.path, regime="clusters")       # what analysis.json says wins
+    for dump in (run.path / "dumps").iterdir():
+        dump.unlink()
+    (entry,) = sw.SizeSweep().compute([run.path]).summary["scenes"]
+    assert entry["regime_seeds"] == ["clusters"] and "regime_note" not in entry
+
+
+def test_an_older_analysis_or_a_skipped_regime_leaves_the_seed_unclassified(tmp_path):
+    old = write_run(tmp_path / "old", 400, 1, {})             # analysis.json has no late_regime
+    skipped = write_run(tmp_path / "skipped", 400, 2, {})
+    _add_to_analysis(skipped, skipped={"late_regime": "frames: need at least one frame"})
+    (entry,) = sw.SizeSweep().compute([old, skipped]).summary["scenes"]
+    assert entry["regime_seeds"] == [None, None] and entry["regime_measured"] is None
+    assert "old/analysis.json has no \"late_regime\"" in entry["regime_note"]
+    assert "seed 2: frames: need at least one frame" in entry["regime_note"]
+    assert "late_regime" not in sw.load_run(skipped).skipped   # not a quantity's skip
+
+
+def test_the_command_says_when_seeds_are_unclassified(tmp_path, capsys):
+    old = write_run(tmp_path / "old", 400, 1, {})             # an older analysis.json
+    sw.main(["--runs", str(old), "--no-hydro", "--out", str(tmp_path / "summary.json")])
+    assert "sizes with unclassified seeds" in capsys.readouterr().err
 
 
 def test_no_runs_is_refused():

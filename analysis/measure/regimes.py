@@ -167,6 +167,16 @@ class RegimeMeasurement:
     def as_dict(self) -> dict:
         return dict(self.__dict__)
 
+    @classmethod
+    def from_dict(cls, entry) -> "RegimeMeasurement":
+        """The inverse of as_dict, from JSON (null for a NaN); a missing field is a ValueError."""
+        missing = [f for f in cls.__dataclass_fields__ if f not in entry]
+        if missing:
+            raise ValueError(f"a regime entry needs the fields {missing}, got {sorted(entry)}")
+        return cls(regime=str(entry["regime"]), **{
+            f: float("nan") if entry[f] is None else float(entry[f])
+            for f in cls.__dataclass_fields__ if f != "regime"})
+
 
 def classify(shear_amplitude_over_v0, N, clusters) -> RegimeMeasurement:
     """The measured regime (module docstring) from A/v̄0 and a structure.ClusterMeasure."""
@@ -217,14 +227,27 @@ def classify_frames(frames) -> RegimeMeasurement:
     return classify(shear, N, mean)
 
 
-def classify_run(run_dir, late_from=LATE_FROM) -> RegimeMeasurement:
-    """classify_frames() of a run folder's late dumps, τ ≥ late_from · τ of its last dump."""
+def _check_late_from(late_from):
     if not (np.isfinite(late_from) and 0 <= late_from <= 1):
         raise ValueError(f"late_from must be a fraction in [0, 1], got {late_from!r}")
+
+
+def late_frames(frames, late_from=LATE_FROM) -> list:
+    """A run's late dumps: the frames with τ ≥ late_from · τ of the last one."""
+    _check_late_from(late_from)
+    frames = list(frames)
+    if not frames:
+        raise ValueError("frames: need at least one frame")
+    return [f for f in frames if f.tau >= late_from * frames[-1].tau]
+
+
+def classify_run(run_dir, late_from=LATE_FROM) -> RegimeMeasurement:
+    """classify_frames() of a run folder's late dumps, τ ≥ late_from · τ of its last dump."""
+    _check_late_from(late_from)      # before reading any dump
     frames = reading.read_frames(run_dir)
     if not frames:
         raise reading.RunFolderError(f"run folder {run_dir} has no readable dumps")
-    return classify_frames([f for f in frames if f.tau >= late_from * frames[-1].tau])
+    return classify_frames(late_frames(frames, late_from))
 
 
 def regime_history(frames) -> list[dict]:

@@ -10,7 +10,8 @@ reference is itself measured, "theory_paper" for the paper's quoted value). Sign
 is signed, the theory −|δT̃/δñ| (dense regions cold). Besides the entries, the key "meta"
 holds the run's N, φ, α, final τ, and "skipped" the groups that could not be measured, with the
 reason (e.g. a short run has no τ > 200 window). "regime_history" holds every dump's regime
-(analysis/measure/regimes.py), "coarsening_history" ξ, ℓ, T̄ per dump and the coarsening exponents
+(analysis/measure/regimes.py), "late_regime" the run's regime from its late dumps (the means the
+sweep reads, with their window), "coarsening_history" ξ, ℓ, T̄ per dump and the coarsening exponents
 (analysis/measure/coarsening.py) are entries beside their predictions. The group "viscosity" (analysis/stages/viscosity.py)
 re-simulates VISCOSITY_WINDOW_TAU collisions per particle after each late dump in LAMMPS to
 measure P_xy per strip (eta_eff, D_perp_measured_viscosity); it is skipped, with the reason, for
@@ -454,6 +455,15 @@ def _regime_history(frames):
     return {"regime_history": regimes.regime_history(frames)}
 
 
+def _late_regime(frames):
+    """The run's regime from its late dumps (regimes.classify_frames of regimes.late_frames), with
+    the window it was read from: the sweep reads it here instead of the dumps."""
+    late = regimes.late_frames(frames)
+    return {"late_regime": {**regimes.classify_frames(late).as_dict(),
+                            "late_from": regimes.LATE_FROM, "window": [late[0].tau, late[-1].tau],
+                            "window_of": "tau"}}
+
+
 def _coarsening_history(frames):
     """ξ(τ), ℓ(τ) (analysis/measure/coarsening.py) and T̄ (shear-fit residual) at every dump."""
     history = coarsening.length_history(frames)
@@ -540,6 +550,7 @@ def analyse_run(run_dir, tau_fit_min=TAU_FIT_MIN, haff_tau_max=HAFF_TAU_MAX,
         "late_state": lambda: _late_state_averages(frames, N, phi, alpha, tau_fit_min),
         "growth": lambda: _growth(frames, phi, alpha, growth_tau_max),
         "regime_history": lambda: _regime_history(frames),
+        "late_regime": lambda: _late_regime(frames),
         "coarsening_history": lambda: _coarsening_history(frames),
         "coarsening": lambda: _coarsening(result.get("coarsening_history"), timeseries,
                                           tau_fit_min),

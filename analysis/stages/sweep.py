@@ -26,7 +26,9 @@ sorted by φ, α, N; "sweep" (the N-sweep's fit) is there for one scene only, an
 give "sweeps": [{"phi", "alpha", <sweep keys>}, ... one per scene] instead.
 
 Regimes (analysis/measure/regimes.py): every run is classified from its late dumps
-(regimes.classify_run, τ ≥ LATE_FROM·τ_last); a size's "regime_measured" is the regime most of
+(τ ≥ LATE_FROM·τ_last) by its analysis (analysis.json "late_regime"; the sweep reads no dump; an
+analysis.json without it, from an older analysis, leaves the seed unclassified with the reason
+"analyse the run again" in "regime_note"); a size's "regime_measured" is the regime most of
 its seeds show ("mixed" when none has more than half of them; null when no seed could be
 classified, with the reason in "regime_note"), beside the linear theory's regime of its k0.
 "regime_agreement" counts the sizes whose measured regime is the theory's, over the sizes
@@ -85,6 +87,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -136,6 +139,8 @@ class RunResult:
     mode_power: dict | None = None  # early shear-mode power history (analysis.json), if any
     regime_history: list | None = None  # every dump's regime (analysis.json), if any
     coarsening: dict | None = None  # the coarsening exponents' entries (analysis.json), if any
+    late_regime: dict | None = None  # the late dumps' regime (analysis.json), if any
+    late_regime_skipped: str | None = None  # why the analysis could not classify them
 
 
 def load_run(run_dir) -> RunResult:
@@ -150,7 +155,9 @@ def load_run(run_dir) -> RunResult:
         raise ValueError(f"{path} does not exist: analyse the run first "
                          "(python -m analysis analyse RUN)")
     analysis = json.loads(path.read_text())
-    skipped = analysis.get("skipped") or {}
+    skipped = dict(analysis.get("skipped") or {})
+    # the regime is not a quantity: its reason goes to "regime_note", not to sweep "skipped"
+    late_regime_skipped = skipped.pop("late_regime", None)
     missing = [k for k in QUANTITIES if ANALYSIS_KEYS.get(k, k) not in analysis]
     if missing and not skipped:
         raise ValueError(f"{path} lacks the quantities {missing} (needed: {list(QUANTITIES)})")
@@ -194,6 +201,8 @@ def load_run(run_dir) -> RunResult:
                      settings={k: settings[k] for k in SWEEP_SETTINGS}, values=values,
                      theory=theory, skipped=skipped, mode_power=analysis.get("mode_power"),
                      regime_history=analysis.get("regime_history"),
+                     late_regime=analysis.get("late_regime"),
+                     late_regime_skipped=late_regime_skipped,
                      coarsening=_coarsening_entries(analysis))
 
 
@@ -462,7 +471,7 @@ class SizeSweep:
 
     def __init__(self, hydro=False, classify=True):
         self._hydro = bool(hydro)   # solve the 1D hydrodynamics per N (a few seconds each)
-        self._classify = bool(classify)   # read each run's late dumps for its regime
+        self._classify = bool(classify)   # the measured regimes (analysis.json late_regime)
         self._scenes = None
 
     def compute(self, runs):
@@ -606,10 +615,21 @@ def measured_regime(regimes_of_seeds) -> str | None:
     return best if 2 * known.count(best) > len(known) else MIXED
 
 
+def late_regime_of(run) -> regimes.RegimeMeasurement:
+    """The run's late-dump regime as its analysis.json holds it; a ValueError saying why when it
+    holds none (the group was skipped, or an older analysis wrote the file)."""
+    if run.late_regime is None:
+        raise ValueError(run.late_regime_skipped or (
+            f"{run.path}/analysis.json has no \"late_regime\" (written by an older analysis): "
+            f"analyse the run again"))
+    return regimes.RegimeMeasurement.from_dict(run.late_regime)
+
+
 def regime_entry(N, phi, alpha, group, classify=True) -> dict:
     """The "scenes" entry of one (φ, α, N): theory (k0 against k*⊥, k*_H) and, per seed, the
-    classifier of analysis/measure/regimes.py on the run's late dumps (means over seeds of its
-    measured A/v̄0 and cluster fraction beside their thresholds)."""
+    classifier of analysis/measure/regimes.py on the run's late dumps as its analysis stored it
+    (late_regime_of; means over seeds of its measured A/v̄0 and cluster fraction beside their
+    thresholds)."""
     entry = {"phi": phi, "alpha": alpha, "N": int(N),
              "regime_measured": None,
              "regime_theory": regimes.theory_regime(N, phi, alpha),
@@ -624,8 +644,8 @@ def regime_entry(N, phi, alpha, group, classify=True) -> dict:
             measures.append(None)
             continue
         try:
-            measures.append(regimes.classify_run(run.path))
-        except (OSError, ValueError) as error:   # no readable dumps: say why, keep the rest
+            measures.append(late_regime_of(run))
+        except ValueError as error:   # not classified: say why, keep the rest
             notes.append(f"seed {run.seed}: {error}")
             measures.append(None)
     entry["regime_seeds"] = [m.regime if m else None for m in measures]
@@ -717,7 +737,7 @@ def main(argv=None):
                         help="the 1D hydrodynamics as solved by python -m analysis.stages.hydro_product"
                              " (one folder per N): read instead of solved again")
     parser.add_argument("--no-regimes", action="store_true",
-                        help="skip the regime classifier (reads each run's late dumps)")
+                        help="leave the measured regimes out (analysis.json \"late_regime\")")
     args = parser.parse_args(argv)
     if missing_products(args.hydro):
         parser.error(f"--hydro {missing_products(args.hydro)[0]}: no hydro.json there (allowed: "
@@ -747,6 +767,10 @@ def main(argv=None):
     agreement = summary["regime_agreement"]
     print(f"regimes: measured = theory in {agreement['agree']} of {agreement['total']} sizes "
           f"measured")
+    notes = [e["regime_note"] for e in summary["scenes"] if "regime_note" in e]
+    if notes:   # e.g. an analysis.json older than "late_regime": say so, not only in the JSON
+        print(f"regimes: {len(notes)} sizes with unclassified seeds, e.g. {notes[0]}",
+              file=sys.stderr)
     print(f"wrote {args.out}")
 
 
