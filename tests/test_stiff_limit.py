@@ -164,14 +164,31 @@ def test_summary_contract_keys_present_and_finite(tmp_path):
     # summary.json's null, as the table command reads it back (null -> NaN)
     unresolved = sl._nan_for_null(json.loads(json.dumps({**out, "target_held": None})))
     assert "within the tolerance): unresolved" in sl.format_table(unresolved)
-    # ... and through the sweep's command line, beside runs[] (with decay_rate and its theory)
+    # ... as its own product, which the sweep's command line copies beside runs[] (with
+    # decay_rate and its theory)
+    from analysis.stages import stiff_limit_product
     sweep_runs = [str(r.path) for r in runs if r.settings["kappa"] == 0.01]
-    summary = tmp_path / "summary.json"
-    sw.main(["--runs", *sweep_runs, "--out", str(summary), "--no-hydro", "--stiff-limit-runs",
-             *[str(r.path) for r in runs], "--stiff-limit-tolerance", "0.02"])
+    product, summary = tmp_path / "stiff_limit" / "summary.json", tmp_path / "summary.json"
+    stiff_limit_product.main(["--runs", *[str(r.path) for r in runs], "--production",
+                              sweep_runs[0], "--tolerance", "0.02", "--out", str(product)])
+    block = sl.read_block(product)
+    assert block["tolerance"] == 0.02 and block["kappas"] == list(KAPPAS)
+    sw.main(["--runs", *sweep_runs, "--out", str(summary), "--no-hydro", "--stiff-limit",
+             str(product)])
     written = json.loads(summary.read_text())
-    assert written["stiff_limit"]["tolerance"] == 0.02
+    assert written["stiff_limit"] == block          # merged, not computed again
     assert set(written["runs"][0]["decay_rate"]) == {"mean", "sem"}
+
+
+def test_the_sweep_refuses_a_file_without_the_block_before_any_compute(tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{}")
+    with pytest.raises(SystemExit):
+        sw.main(["--runs", str(tmp_path / "none"), "--out", str(tmp_path / "s.json"),
+                 "--stiff-limit", str(bad)])
+    err = capsys.readouterr().err
+    assert "--stiff-limit: " in err and "has no 'stiff_limit' object" in err
+    assert not (tmp_path / "s.json").exists()
 
 
 def test_summary_refuses_runs_of_two_sizes_and_duplicates(tmp_path):
@@ -215,7 +232,9 @@ def test_default_job_plans_the_grid_and_reuses_the_sweeps_runs(snakemake_workdir
     assert counts["stiff_limit_figure"] == 1
     # one driver command for both: the stage's runs are the simulate rule's with kappa replaced
     assert f"--kappa {stiff['kappas'][0]} --steps-per-contact 10" in out
-    assert f"--stiff-limit-runs results/default/runs/N{stiff['N']}/seed1 " in out
+    assert counts["stiff_limit_summary"] == 1
+    assert f" --runs results/default/runs/N{stiff['N']}/seed1 " in out   # the product's runs
+    assert "--stiff-limit results/default/stiff_limit/summary.json" in out   # the sweep merges
 
 
 def test_a_grid_kappa_the_driver_refuses_is_refused_at_plan_time(snakemake_workdir):

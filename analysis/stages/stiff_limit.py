@@ -340,6 +340,25 @@ CANDIDATE_LADDERS = ((0.04, 0.02, 0.01), (0.02, 0.01, 0.005), (0.04, 0.02, 0.01,
                      (0.04, 0.01), (0.04, 0.02, 0.01, 0.005, 0.0025))
 
 
+BLOCK = "stiff_limit"       # the block's name, in summary.json and in the stage's own file
+
+
+def read_block(path) -> dict:
+    """The "stiff_limit" block of a JSON file (summary.json, or the one of
+    analysis.stages.stiff_limit_product); a ValueError naming the file when it has none."""
+    import json
+    from pathlib import Path
+
+    path = Path(path)
+    try:
+        block = json.loads(path.read_text()).get(BLOCK)
+    except (OSError, ValueError, AttributeError) as error:
+        raise ValueError(f"{path}: not a JSON object with a {BLOCK!r} block ({error})") from None
+    if not isinstance(block, dict):
+        raise ValueError(f"{path} has no {BLOCK!r} object (the stage was disabled?)")
+    return block
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m analysis stiff-limit",
                                      description=__doc__.split("\n\n")[0].replace("\n", " "))
@@ -358,13 +377,10 @@ def main(argv=None) -> int:
                              "%(default)s, the paper preset)")
     args = parser.parse_args(argv)
     if args.table:
-        import json
-        from pathlib import Path
-
-        summary = json.loads(Path(args.table).read_text())
-        if "stiff_limit" not in summary:
-            parser.error(f"{args.table} has no \"stiff_limit\" (the stage was disabled?)")
-        print(format_table(_nan_for_null(summary["stiff_limit"])))
+        try:
+            print(format_table(_nan_for_null(read_block(args.table))))
+        except ValueError as error:
+            parser.error(str(error))
         return 0
     print("error of X0 and of the distance, in units of one run's seed scatter s; cost in "
           f"production runs at N (kappa_p = {args.production_kappa:g}, the sweep's "

@@ -726,13 +726,10 @@ def main(argv=None):
     parser.add_argument("--out", required=True, help="summary JSON to write")
     parser.add_argument("--no-hydro", action="store_true",
                         help="skip the 1D hydrodynamics per N (the *_hydro numbers)")
-    parser.add_argument("--stiff-limit-runs", nargs="+", default=[], metavar="RUN",
-                        help="analysed runs of the stiff-limit grid (one N; analysis.stages.stiff_limit"
-                             "): adds summary \"stiff_limit\"")
-    parser.add_argument("--stiff-limit-tolerance", type=float,
-                        default=stiff_limit.DEFAULT_TOLERANCE,
-                        help="relative distance from the hard-disk limit judged "
-                             "(default: %(default)g)")
+    parser.add_argument("--stiff-limit", metavar="FILE",
+                        help="the stiff-limit summary of python -m "
+                             "analysis.stages.stiff_limit_product: copied into summary "
+                             "\"stiff_limit\"")
     parser.add_argument("--hydro", nargs="+", default=[], metavar="DIR",
                         help="the 1D hydrodynamics as solved by python -m analysis.stages.hydro_product"
                              " (one folder per N): read instead of solved again")
@@ -743,16 +740,14 @@ def main(argv=None):
         parser.error(f"--hydro {missing_products(args.hydro)[0]}: no hydro.json there (allowed: "
                      f"folders written by python -m analysis.stages.hydro_product)")
     use_hydro_products(args.hydro)
+    try:   # before any compute: a bad file is a one-line error
+        stiff = stiff_limit.read_block(args.stiff_limit) if args.stiff_limit else None
+    except ValueError as error:
+        parser.error(f"--stiff-limit: {error}")
     sweep = SizeSweep(hydro=not args.no_hydro, classify=not args.no_regimes).compute(args.runs)
     summary = sweep.summary
-    if args.stiff_limit_runs:
-
-        production = load_run(args.runs[0]).settings
-        summary["stiff_limit"] = stiff_limit.stiff_limit_summary(
-            [load_run(r) for r in args.stiff_limit_runs],
-            stiff_limit.Point(production["kappa"], production["steps_per_contact"]),
-            args.stiff_limit_tolerance)
-        print(stiff_limit.format_table(summary["stiff_limit"]))
+    if stiff is not None:
+        summary[stiff_limit.BLOCK] = stiff
     write_summary(summary, args.out)
     fit = sweep.exponent_fit
     if fit:

@@ -1,7 +1,8 @@
 # The stiff-limit stage (config stiff_limit, on by default): the sweep's reference N rerun over a
 # kappa ladder (and optionally an n_c ladder at one kappa) at the sweep's phi, alpha, calibration,
-# tau_end and dumps, over seeds; each run analysed by the sweep's own analysis; the sweep rule
-# reads their analysis.json and writes summary.json "stiff_limit" (analysis/stages/stiff_limit.py: the
+# tau_end and dumps, over seeds; each run analysed by the sweep's own analysis; rule
+# stiff_limit_summary reads their analysis.json and writes stiff_limit/summary.json, which the
+# sweep rule copies into summary.json "stiff_limit" (analysis/stages/stiff_limit.py: the
 # fit X0 + a kappa (+ b/n_c), the production setting's distance from X0, verdicts). A grid point
 # equal to the production setting (same N, kappa, n_c, seed) is the sweep's own run folder.
 # Included before sweep.smk (the sweep rule takes its inputs from here), after simulate.smk and
@@ -48,7 +49,27 @@ use rule analyse as analyse_stiff_limit with:
 
 
 localrules:
+    stiff_limit_summary,
     stiff_limit_figure,
+
+
+rule stiff_limit_summary:
+    # the fit against kappa, its own product; the sweep rule only merges it into summary.json
+    input:
+        analyses=stiff_limit_analyses(),
+        production=f"{all_run_dirs()[0]}/run.complete",
+        code=ANALYSIS_CODE,
+        settings=settings_record("stiff_limit_summary", {
+            "options": stiff_limit_product_options()}),
+    output:
+        STIFF_LIMIT_SUMMARY,
+    log:
+        f"{RESULTS}/logs/stiff_limit/summary.log",
+    params:
+        options=stiff_limit_product_options(),
+    shell:
+        "{PY} -m analysis.stages.stiff_limit_product {params.options} --out {output:q}"
+        " > {log:q} 2>&1"
 
 
 rule stiff_limit_figure:

@@ -51,12 +51,26 @@ def stiff_limit_analyses():
     return [f"{d}/analysis.json" for d in stiff_limit_runs()]
 
 
+STIFF_LIMIT_SUMMARY = f"{RESULTS}/stiff_limit/summary.json"    # rule stiff_limit_summary
+
+
+def stiff_limit_summaries():
+    """The sweep's input from the stage: its summary, none when it is disabled."""
+    return [STIFF_LIMIT_SUMMARY] if STIFF["enabled"] else []
+
+
 def stiff_limit_sweep_options():
     """Options of `python -m analysis.stages.sweep` for the stage (nothing when it is disabled)."""
+    return f"--stiff-limit {shlex.quote(STIFF_LIMIT_SUMMARY)}" if STIFF["enabled"] else ""
+
+
+def stiff_limit_product_options():
+    """Options of `python -m analysis.stages.stiff_limit_product` (the production setting is
+    the sweep's first run's, as every run of a scene shares it)."""
     if not STIFF["enabled"]:
         return ""
-    return (f"--stiff-limit-tolerance {STIFF['tolerance']} --stiff-limit-runs "
-            + " ".join(shlex.quote(run) for run in stiff_limit_runs()))
+    return (f"--tolerance {STIFF['tolerance']} --production {shlex.quote(all_run_dirs()[0])}"
+            " --runs " + " ".join(shlex.quote(run) for run in stiff_limit_runs()))
 
 
 def check_stiff_limit():

@@ -32,10 +32,8 @@ rule sweep:
         code=ANALYSIS_CODE,
         # the list of runs (an N or seed dropped from the config reruns the sweep)
         settings=settings_record("sweep", {"runs": all_run_dirs()}),
-        # the stiff-limit stage's runs (stiff_limit.smk; none when it is disabled)
-        stiff_limit=stiff_limit_analyses(),
-        stiff_limit_settings=settings_record("stiff_limit_sweep", {
-            "options": stiff_limit_sweep_options()}),
+        # the stiff-limit stage's summary (stiff_limit.smk; none when it is disabled)
+        stiff_limit=stiff_limit_summaries(),
         # a damaged summary.json is made again (product_checks.smk)
         repair=repair_of(f"{RESULTS}/summary.json"),
     output:
