@@ -37,6 +37,10 @@ TIMESERIES_COLUMNS = ("step", "t_sim", "t", "tau", "omega", "E", "lambda", "kapp
 FRAME_COLUMNS = ("file", "step", "tau", "t", "lambda", "E")
 DUMP_ATOM_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz")   # a dump's ITEM: ATOMS line
 
+# A product folder's file: RESULTS/hydro/<scene>/N<N>/hydro.json (analysis/stages/hydro_product.py
+# writes it, the sweep and run figures read it, the plan checks it).
+HYDRO_JSON = "hydro.json"
+
 # dumps/tau_<target τ, 8 wide, 2 decimals>.dump[.gz]; the realised τ is in frames.csv. The
 # run setting dump_format picks the suffix: the same text, gzip-compressed for large N (a
 # %.17g text frame is ~90 bytes per disk; MDAnalysis reads .gz dumps itself).

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from conftest import PIPELINE_CONFIGS, job_counts, snakemake
+from physics.contracts import HYDRO_JSON
 
 ROOT = Path(__file__).resolve().parents[1]
 # The only lint left: no conda env/container per rule. Justified: the project venv (pinned in
@@ -359,6 +360,8 @@ def test_test_config_end_to_end_then_nothing_to_do_and_resume(tmp_path):
                                                              *(run / "dumps").iterdir()]}
     (results / "summary.json").write_text((results / "summary.json").read_text()[:100])
     (results / "runs" / "N60" / "seed1" / "analysis.json").write_text("{")
+    hydro = next((results / "hydro").glob("*/N30")) / HYDRO_JSON   # a directory output's file
+    hydro.write_text(hydro.read_text()[:50])
     dump.unlink()
     before = folder_state(results)
     plan = snakemake(tmp_path, "-n", *PIPELINE_CONFIGS["test"])
@@ -366,10 +369,12 @@ def test_test_config_end_to_end_then_nothing_to_do_and_resume(tmp_path):
     assert plan.returncode == 0, out[-3000:]
     assert "results/test/summary.json: does not parse" in out
     assert "results/test/runs/N60/seed1/analysis.json: does not parse" in out
+    assert f"{hydro.parent.relative_to(tmp_path)}: {HYDRO_JSON} does not parse" in out
     assert ("results/test/runs/N30/seed2: dump 'tau_00004.00.dump' listed in dumps/frames.csv "
             "not found: moved aside to results/test/damaged/runs/N30/seed2") in out, out[-3000:]
     counts = job_counts(out)
-    assert (counts.get("simulate"), counts.get("analyse"), counts.get("sweep")) == (1, 2, 1)
+    assert (counts.get("simulate"), counts.get("analyse"), counts.get("hydrodynamics"),
+            counts.get("sweep")) == (1, 2, 1, 1)
     assert folder_state(results) == before
     # ... the run makes them again, the run redone from its seed byte-identical ...
     fixed = snakemake(tmp_path, *profile, *PIPELINE_CONFIGS["test"], timeout=900)
@@ -377,6 +382,7 @@ def test_test_config_end_to_end_then_nothing_to_do_and_resume(tmp_path):
     assert {p: (run / p).read_bytes() for p in original} == original
     assert (results / "damaged" / "runs" / "N30" / "seed2" / "run.json").is_file()
     assert json.loads((results / "summary.json").read_text())["runs"]
+    assert json.loads(hydro.read_text())["N"] == 30
     for stem in ("fig6_sweep", "stability_diagram"):
         assert (results / "figures" / f"{stem}.png").is_file()
     # ... and then there is nothing to do

@@ -57,6 +57,19 @@ def test_json_damage(tmp_path):
     assert plan_checks.json_damage(binary).startswith("does not parse")
 
 
+def test_json_folder_damage(tmp_path):
+    from physics.contracts import HYDRO_JSON
+    folder = tmp_path / "hydro" / "N30"
+    assert plan_checks.json_folder_damage(folder, HYDRO_JSON) is None     # its rule makes it
+    folder.mkdir(parents=True)
+    assert plan_checks.json_folder_damage(folder, HYDRO_JSON) == f"{HYDRO_JSON} is missing"
+    (folder / HYDRO_JSON).write_text('{"N": 3')
+    assert plan_checks.json_folder_damage(folder, HYDRO_JSON).startswith(
+        f"{HYDRO_JSON} does not parse")
+    (folder / HYDRO_JSON).write_text('{"N": 30}')
+    assert plan_checks.json_folder_damage(folder, HYDRO_JSON) is None
+
+
 def test_yaml_damage(tmp_path):
     snapshot = tmp_path / "config.yaml"
     snapshot.write_text("alpha: 0.85\nN: [30, 60]\n")

@@ -76,6 +76,18 @@ def json_damage(path) -> str | None:
     return None
 
 
+def json_folder_damage(folder, name) -> str | None:
+    """A directory output holding the JSON file `name` (a hydro/<scene>/N<N> folder): the file
+    missing from the folder, or its json_damage; None when whole or the folder is missing."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        return None
+    if not (folder / name).is_file():
+        return f"{name} is missing"
+    why = json_damage(folder / name)
+    return None if why is None else f"{name} {why}"
+
+
 def yaml_damage(path) -> str | None:
     """json_damage for a YAML file (the config snapshot)."""
     import yaml

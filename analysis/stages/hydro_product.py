@@ -19,9 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from analysis.models import hydrodynamics as hd
-from physics.contracts import write_json_atomic
+from physics.contracts import HYDRO_JSON, write_json_atomic
 
-HYDRO_JSON = "hydro.json"
 RECORDS = ("tau", "t", "s", "ln_T", "E_over_T", "A_over_v0")   # HydroHistory's arrays
 SOLVE_ERRORS = (ValueError, FloatingPointError)   # a closure that does not solve: noted
 

@@ -43,8 +43,10 @@ Verdict (tolerance t relative, the user's stiff_limit.tolerance; T = t |X0|; σ 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -346,9 +348,6 @@ BLOCK = "stiff_limit"       # the block's name, in summary.json and in the stage
 def read_block(path) -> dict:
     """The "stiff_limit" block of a JSON file (summary.json, or the one of
     analysis.stages.stiff_limit_product); a ValueError naming the file when it has none."""
-    import json
-    from pathlib import Path
-
     path = Path(path)
     try:
         block = json.loads(path.read_text()).get(BLOCK)

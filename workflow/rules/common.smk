@@ -33,7 +33,7 @@ BOOTSTRAP = str(ROOT / "scripts" / "bootstrap.sh")
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 from workflow import plan_checks  # noqa: E402  (the package workflow/, not snakemake's object)
-from physics.contracts import DEFAULT_DUMP_FORMAT  # noqa: E402
+from physics.contracts import DEFAULT_DUMP_FORMAT, HYDRO_JSON  # noqa: E402
 
 
 def project_python():

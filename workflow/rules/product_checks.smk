@@ -58,6 +58,9 @@ def check_products():
             plan_repair(f"{folder}/analysis.json", why)
     checks = [(f"{RESULTS}/summary.json", plan_checks.json_damage),
               (f"{RESULTS}/config.yaml", plan_checks.yaml_damage)]
+    checks += [(f, plan_checks.json_damage) for f in stiff_limit_summaries()]
+    checks += [(d, lambda d: plan_checks.json_folder_damage(d, HYDRO_JSON))
+               for d in all_hydro_dirs()]
     checks += [(f, plan_checks.figure_damage) for f in final_targets()
                if f.endswith((".png", ".pdf"))]
     checks += [(d, plan_checks.figure_folder_damage) for d in figure_folders()]

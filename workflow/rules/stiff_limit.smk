@@ -61,6 +61,7 @@ rule stiff_limit_summary:
         code=ANALYSIS_CODE,
         settings=settings_record("stiff_limit_summary", {
             "options": stiff_limit_product_options()}),
+        repair=repair_of(STIFF_LIMIT_SUMMARY),
     output:
         STIFF_LIMIT_SUMMARY,
     log:

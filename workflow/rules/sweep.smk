@@ -9,6 +9,7 @@ rule hydrodynamics:
     # needs no run: solved beside the simulations (analysis/stages/hydro_product.py)
     input:
         code=ANALYSIS_CODE,
+        repair=repair_of(f"{RESULTS}/hydro/{{scene}}/N{{N}}"),   # a damaged hydro.json
     output:
         directory(f"{RESULTS}/hydro/{{scene}}/N{{N}}"),
     wildcard_constraints:
