@@ -5,7 +5,8 @@
 
 One synthetic frame per N (φ = 0.4: uniform positions, Maxwellian velocities and the box's
 shear wave at 2× the thermal speed), written as a gz dump and read back through
-analysis/io/trajectory.py, then each group's per-frame function of analysis.stages.analyse timed on it.
+analysis/io/trajectory.py, then each group's per-frame kernel
+(analysis/measure/frame_measures.py) timed on it.
 Time: CPU seconds of this process (time.process_time: on a shared machine wall time mostly
 measures the other jobs), one call (best of --repeat below 10⁶ disks). Memory: the peak of the
 call's Python allocations (tracemalloc; numpy's arrays included), over the frame itself.
@@ -29,7 +30,7 @@ import numpy as np
 
 from analysis.io import trajectory
 from analysis.measure import coarsening, fourier, regimes, structure
-from analysis.stages import analyse
+from analysis.measure import frame_measures
 from driver.run_files import RunFiles
 from driver.settings import RunSettings
 from physics.gas import box_length
@@ -63,7 +64,7 @@ def synthetic_run(folder, N, seed=1) -> RunSettings:
 
 def growth_terms(frame) -> float:
     """Disks × modes of the growth group's direct transverse sums at this box."""
-    groups, k_star = analyse.shear_mode_numbers(PHI, ALPHA)
+    groups, k_star = frame_measures.shear_mode_numbers(PHI, ALPHA)
     L = frame.box_length
     return frame.n_particles * sum(len(m) for n_sq, m in groups.items()
                                    if 2 * np.pi * np.sqrt(n_sq) / L < k_star)
@@ -71,11 +72,11 @@ def growth_terms(frame) -> float:
 
 def groups_of(frame) -> dict:
     """The per-frame work of each analysis group (analysis/stages/analyse.py) on one frame."""
-    shear = analyse.shear_fit_of(frame)
+    shear = frame_measures.shear_fit_of(frame)
     return {
         "shear state (final_state, temperature_decay, late_state)":
-            lambda: analyse.shear_fit_of(frame),
-        "profiles (final_state)": lambda: analyse.profiles_of(frame, shear),
+            lambda: frame_measures.shear_fit_of(frame),
+        "profiles (final_state)": lambda: frame_measures.profiles_of(frame, shear),
         "regime (regime_history)": lambda: regimes.classify_frames([frame]),
         "S(k), ell (coarsening_history)":
             lambda: coarsening.density_length(frame.positions, frame.box_length),
@@ -84,7 +85,8 @@ def groups_of(frame) -> dict:
                                                            frame.box_length),
         "transverse modes (growth, direct sums)":
             None if growth_terms(frame) > MAX_TERMS else
-            (lambda: analyse.transverse_mode_history([frame], PHI, ALPHA)),
+            (lambda: frame_measures.transverse_mode_power(
+                frame, frame_measures.unstable_shear_modes(PHI, ALPHA, frame.box_length)[1])),
     }
 
 

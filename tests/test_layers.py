@@ -21,12 +21,10 @@ ANALYSIS = ROOT / "analysis"
 RANK = {"io": 0, "fitting": 0, "measure": 0, "models": 0, "stages": 1, "present": 2}
 # what a base layer may import besides itself (None: any base layer)
 BASE_ALLOWED = {"io": set(), "fitting": {"io"}, "measure": None, "models": None}
-# present modules that still re-measure frames through a stage (TODO issue 22: the per-frame
-# table of the AnalysisBase pass, written by the analyse stage, is what they should read)
+# present modules that import a stage: the run figures read the stored 1D hydrodynamics through
+# its product's reader (hydro.json); the report analyses a run that has no analysis.json yet
 PRESENT_READS_A_STAGE = {
-    # ... and one reads the stored 1D hydrodynamics through its product's reader (hydro.json)
-    "analysis.present.figures.run_figures": {"analysis.stages.analyse",
-                                             "analysis.stages.hydro_product"},
+    "analysis.present.figures.run_figures": {"analysis.stages.hydro_product"},
     "analysis.present.report": {"analysis.stages.analyse"},
 }
 

@@ -41,10 +41,19 @@ def test_axes_are_labelled_with_units(run_dir):
         plt.close(fig)
 
 
-def test_growth_figure_skipped_without_early_dumps(run_dir):
-    frames = [f for f in reading.read_frames(run_dir) if f.tau >= 200]
+def test_growth_figure_draws_the_stored_mode_power_and_is_skipped_without_it(run_dir):
+    from analysis.present.report import load_or_analyse
+    analysis, _ = load_or_analyse(run_dir)
     settings = reading.read_settings(run_dir)
-    assert run_figures.plot_shear_growth(frames, settings["phi"], settings["alpha"]) is None
+    stored = analysis["mode_power"]
+    fig = run_figures.plot_shear_growth(stored, settings["phi"], settings["alpha"])
+    drawn = [line for line in fig.axes[0].lines if line.get_marker() == "o"]
+    assert len(drawn) == len(stored["k"])          # one series of points per unstable |k|
+    np.testing.assert_array_equal(drawn[0].get_xdata(), stored["tau"])
+    np.testing.assert_array_equal(drawn[0].get_ydata(), np.asarray(stored["power"])[:, 0])
+    plt.close(fig)
+    # the growth group skipped (no early dumps): no mode_power, no figure
+    assert run_figures.plot_shear_growth(None, settings["phi"], settings["alpha"]) is None
 
 
 def test_short_run_still_gets_figures(synthetic_run, capsys):
@@ -280,13 +289,18 @@ def test_fig5_draws_the_late_law_that_analysis_json_holds(run_dir):
     planted = json.loads(json.dumps(analysis))
     planted["T_decay_rate"]["value"] = 0.01234
     planted["T_decay_rate"]["window"] = [321.0, planted["T_decay_rate"]["window"][1]]
-    timeseries, frames = reading.read_timeseries(run_dir), reading.read_frames(run_dir)
+    # ... and T̄ at the dumps and the final E/T̄ are the stored ones too
+    planted["coarsening_history"]["T_bar"][-1] = 0.000123
+    planted["E_over_T"]["value"] = 9.87
+    timeseries = reading.read_timeseries(run_dir)
     settings = reading.read_settings(run_dir)
-    fig = run_figures.plot_energy_temperature(timeseries, frames, int(settings["N"]),
-                                              settings["phi"], settings["alpha"],
-                                              analysis=planted)
+    fig = run_figures.plot_energy_temperature(timeseries, planted, int(settings["N"]),
+                                              settings["phi"], settings["alpha"])
     labels = [line.get_label() for line in fig.axes[0].lines]
     assert any("τ ≥ 321: r = 0.0123" in label for label in labels), labels
+    dumps = next(line for line in fig.axes[0].lines if line.get_label() == "T̄ at the dumps")
+    assert dumps.get_ydata()[-1] == 0.000123
+    assert ": 9.87 ± " in fig.axes[0].get_title()
     plt.close(fig)
 
 

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from analysis.stages import analyse
+from analysis.measure import frame_measures
 from analysis.io import reading
 from analysis.io import trajectory
 from physics.contracts import dump_name, open_dump
@@ -58,19 +58,19 @@ def test_float32_is_within_its_rounding_of_the_planted_float64(planted):
         assert np.abs(frame.positions - x).max() <= 1e-6 * frame.box_length
         v = truth["velocities"]
         assert np.abs(frame.velocities - v).max() <= 1e-6 * np.abs(v).max()
-        assert analyse.energy_of(frame) == pytest.approx(truth["E"], rel=1e-6)
+        assert frame_measures.energy_of(frame) == pytest.approx(truth["E"], rel=1e-6)
 
 
 def test_the_frame_pass_table_matches_todays_per_frame_numbers(planted):
-    measures = {"E_dump": analyse.energy_of,
-                "T_bar": lambda f: analyse.shear_fit_of(f).T_bar.value}
+    measures = {"E_dump": frame_measures.energy_of,
+                "T_bar": lambda f: frame_measures.shear_fit_of(f).T_bar.value}
     result = trajectory.FramePass(planted.path, measures).run().results
     today = reading.read_frames(planted.path)
     assert result.frames == 2
     np.testing.assert_array_equal(result.table["tau"], [f.tau for f in today])
     np.testing.assert_array_equal(result.table["step"], [f.step for f in today])
-    assert result.table["E_dump"] == [analyse.energy_of(f) for f in today]
-    assert result.table["T_bar"] == [analyse.shear_fit_of(f).T_bar.value for f in today]
+    assert result.table["E_dump"] == [frame_measures.energy_of(f) for f in today]
+    assert result.table["T_bar"] == [frame_measures.shear_fit_of(f).T_bar.value for f in today]
 
 
 def test_a_cut_gz_dump_is_named_incomplete(synthetic_run):

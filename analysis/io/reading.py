@@ -65,6 +65,10 @@ class Frame:
         return len(self.ids)
 
 
+class PartialRun(ValueError):
+    """The run folder does not hold the complete run its run.json describes."""
+
+
 def read_settings(run_dir) -> dict:
     """The run's settings and derived values (``RUN/run.json``)."""
     path = Path(run_dir) / "run.json"
@@ -156,7 +160,23 @@ def read_frames(run_dir, precision=DEFAULT_PRECISION, skip_damaged=False) -> lis
     skip_damaged: leave out torn rows and missing or incomplete dumps (partial_reasons lists
     them) instead of raising."""
     run_dir = Path(run_dir)
-    frames = []
+    frames = [_frame_of_row(run_dir, row, precision)
+              for row in _readable_rows(run_dir, skip_damaged)]
+    return sorted(frames, key=lambda fr: fr.tau)
+
+
+def read_last_frame(run_dir, precision=DEFAULT_PRECISION) -> Frame:
+    """The dump of largest τ that frames.csv lists (the final state), alone."""
+    rows = _readable_rows(Path(run_dir), skip_damaged=False)
+    if not rows:
+        raise RunFolderError(f"run folder {run_dir} has no readable dumps")
+    return _frame_of_row(Path(run_dir), max(rows, key=lambda row: row["tau"]), precision)
+
+
+def _readable_rows(run_dir, skip_damaged) -> list[dict]:
+    """frames.csv rows whose dump is there and complete (with ``path``); with skip_damaged the
+    others are left out, else the first raises."""
+    rows = []
     for row in read_frame_table(run_dir, skip_torn=skip_damaged):
         try:
             path = _resolve_dump_path(run_dir, row["file"])
@@ -165,12 +185,17 @@ def read_frames(run_dir, precision=DEFAULT_PRECISION, skip_damaged=False) -> lis
             if skip_damaged:
                 continue
             raise
-        frame = read_frame(path, tau=row["tau"], t=row["t"], lam=row["lambda"], E=row["E"],
-                           precision=precision)
-        if frame.step != row["step"]:
-            raise ValueError(f"{path}: dump step {frame.step} != frames.csv step {row['step']}")
-        frames.append(frame)
-    return sorted(frames, key=lambda fr: fr.tau)
+        rows.append({**row, "path": path})
+    return rows
+
+
+def _frame_of_row(run_dir, row, precision) -> Frame:
+    frame = read_frame(row["path"], tau=row["tau"], t=row["t"], lam=row["lambda"], E=row["E"],
+                       precision=precision)
+    if frame.step != row["step"]:
+        raise ValueError(f"{row['path']}: dump step {frame.step} != frames.csv step "
+                         f"{row['step']}")
+    return frame
 
 
 def partial_reasons(run_dir, settings: dict | None = None) -> list[str]:

@@ -31,6 +31,10 @@ from analysis.io.reading import (Frame, _read_dump_header, _resolve_dump_path, c
 TABLE_COLUMNS = ("step", "tau", "t", "lambda", "E")
 
 
+class NoReadableDump(ValueError):
+    """frames.csv lists no dump that can be read."""
+
+
 def dump_rows(run_dir, skip_damaged=False) -> list[dict]:
     """frames.csv rows sorted by τ, each with ``path`` (its dump, checked complete); with
     skip_damaged, torn rows and missing or incomplete dumps are left out (as reading does)."""
@@ -47,7 +51,7 @@ def dump_rows(run_dir, skip_damaged=False) -> list[dict]:
         # L from the %.17g header (MDAnalysis keeps the box as float32)
         rows.append({**row, "path": path, "box_length": header["box_length"]})
     if not rows:
-        raise ValueError(f"{run_dir}/dumps/frames.csv lists no readable dump")
+        raise NoReadableDump(f"{run_dir}/dumps/frames.csv lists no readable dump")
     return sorted(rows, key=lambda r: r["tau"])
 
 
@@ -93,26 +97,34 @@ def iter_frames(run_dir, skip_damaged=False):
 
 class FramePass(AnalysisBase):
     """One pass over the run's trajectory: per frame the frames.csv values and each of
-    `measures` ({name: function(Frame) -> number or dict}); ``results.table`` holds
-    {column: list over frames}, ``results.frames`` the frame count."""
+    `measures` ({name: function(Frame) -> any}); ``results.table`` holds {column: list over
+    frames}, ``results.frames`` the frame count, ``results.kept`` {index: Frame} of the frames
+    for which keep(index, row) is true (none by default: one frame in memory at a time).
+    rows: dump_rows(run_dir) when the caller has them already."""
 
-    def __init__(self, run_dir, measures=None, skip_damaged=False, **kwargs):
-        self._rows = dump_rows(run_dir, skip_damaged=skip_damaged)
+    def __init__(self, run_dir, measures=None, skip_damaged=False, rows=None, keep=None,
+                 **kwargs):
+        self._rows = dump_rows(run_dir, skip_damaged=skip_damaged) if rows is None else rows
         self._universe = universe(run_dir, self._rows)
         super().__init__(self._universe.trajectory, **kwargs)
         self._measures = dict(measures or {})
+        self._keep = keep
 
     def _prepare(self):
-        self.results = Results(table={name: [] for name in (*TABLE_COLUMNS, *self._measures)})
+        self.results = Results(table={name: [] for name in (*TABLE_COLUMNS, *self._measures)},
+                               kept={})
 
     def _single_frame(self):
-        row = self._rows[self._ts.frame]      # the chain's frame i is the i-th dump by τ
+        index = self._ts.frame
+        row = self._rows[index]      # the chain's frame i is the i-th dump by τ
         frame = frame_of(self._universe, row)
         table = self.results.table
         for name in TABLE_COLUMNS:
             table[name].append(row[name])
         for name, measure in self._measures.items():
             table[name].append(measure(frame))
+        if self._keep is not None and self._keep(index, row):
+            self.results.kept[index] = frame
 
     def _conclude(self):
         self.results.frames = len(self.results.table["tau"])

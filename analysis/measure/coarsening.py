@@ -117,18 +117,29 @@ def density_length(positions, L, k_cut=structure.COARSENING_K_CUT,
         structure.structure_factor(positions, L, k_max=k_cut, backend=backend), k_cut)
 
 
+def frame_lengths(frame, backend=structure.S_K_BACKEND) -> tuple[float, float]:
+    """(ξ, ℓ) of one frame (an object with .positions, .velocities, .box_length); ξ NaN where
+    it is undefined."""
+    return (velocity_correlation_length(frame.positions, frame.velocities, frame.box_length,
+                                        backend=backend),
+            density_length(frame.positions, frame.box_length, backend=backend))
+
+
 def length_history(frames, backend=structure.S_K_BACKEND) -> dict:
-    """{"tau", "t", "xi", "ell"}: lists over frames (objects with .tau, .t, .positions,
-    .velocities, .box_length); None (JSON null) where ξ is undefined."""
+    """{"tau", "t", "xi", "ell"}: lists over frames (objects with .tau, .t and what
+    frame_lengths reads); None (JSON null) where ξ is undefined."""
     frames = list(frames)
     if not frames:
         raise ValueError("frames: need at least one frame")
-    xi = [velocity_correlation_length(f.positions, f.velocities, f.box_length, backend=backend)
-          for f in frames]
-    return {"tau": [float(f.tau) for f in frames], "t": [float(f.t) for f in frames],
-            "xi": [finite_or_none(x) for x in xi],
-            "ell": [density_length(f.positions, f.box_length, backend=backend)
-                    for f in frames]}
+    lengths = [frame_lengths(f, backend) for f in frames]
+    return lengths_table([f.tau for f in frames], [f.t for f in frames], lengths)
+
+
+def lengths_table(tau, t, lengths) -> dict:
+    """length_history's dict from τ, t and the (ξ, ℓ) of each frame."""
+    return {"tau": [float(x) for x in tau], "t": [float(x) for x in t],
+            "xi": [finite_or_none(xi) for xi, _ in lengths],
+            "ell": [ell for _, ell in lengths]}
 
 
 def power_law_exponent(x, y, x_min=None, x_max=None, n_blocks=fits.DEFAULT_N_BLOCKS):

@@ -35,8 +35,10 @@ in k*⊥; k*_H from the elastic Enskog κ with μ = 0).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -201,8 +203,6 @@ def classify(shear_amplitude_over_v0, N, clusters) -> RegimeMeasurement:
 
 def classify_frame(positions, velocities, L) -> RegimeMeasurement:
     """classify() of one frame: the shear fit of all disks, the clusters of its coarse cells."""
-    from types import SimpleNamespace
-
     return classify_frames([SimpleNamespace(positions=positions, velocities=velocities,
                                             box_length=L)])
 
@@ -211,20 +211,26 @@ def classify_frames(frames) -> RegimeMeasurement:
     """classify() of the means over frames (objects with .positions, .velocities,
     .box_length, one box) of A/v̄0 and of the cluster fraction. The one-frame thresholds are
     kept: a mean over frames scatters less, so they are conservative for it."""
-    import dataclasses
-
-
     frames = list(frames)
     if not frames:
         raise ValueError("frames: need at least one frame")
     L, N = frames[-1].box_length, len(frames[-1].positions)
-    shear = np.mean([shear_fits.fit_shear_state(f.positions, f.velocities, L).scaled_amplitude.value
-                     for f in frames])
-    measures = [structure.cluster_measure(f.positions, L) for f in frames]
+    return classify_measured(
+        [shear_fits.fit_shear_state(f.positions, f.velocities, L).scaled_amplitude.value
+         for f in frames], [structure.cluster_measure(f.positions, L) for f in frames], N)
+
+
+def classify_measured(shear_amplitudes_over_v0, cluster_measures, N) -> RegimeMeasurement:
+    """classify_frames() from what was measured of each frame: its A/v̄0 and its
+    structure.ClusterMeasure (analysis/measure/frame_measures.py measures both once a dump)."""
+    measures = list(cluster_measures)
+    if not measures or len(measures) != len(shear_amplitudes_over_v0):
+        raise ValueError(f"need one A/v̄0 and one cluster measure per frame, got "
+                         f"{len(shear_amplitudes_over_v0)} and {len(measures)}")
     mean = dataclasses.replace(
         measures[-1], cluster_fraction=float(np.mean([m.cluster_fraction for m in measures])),
         density_contrast=float(np.mean([m.density_contrast for m in measures])))
-    return classify(shear, N, mean)
+    return classify(np.mean(shear_amplitudes_over_v0), N, mean)
 
 
 def _check_late_from(late_from):

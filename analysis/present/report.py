@@ -24,6 +24,8 @@ from pathlib import Path
 # pipeline always has it (tests/test_layers.py PRESENT_READS_A_STAGE)
 from analysis.fitting.fits import RESOLVED_SEM
 from analysis.present import route_gaps
+from analysis.io.entries import is_entry
+# the report analyses a run that has no analysis.json yet (load_or_analyse)
 from analysis.stages import analyse
 
 
@@ -246,7 +248,7 @@ def table_rows(result: dict) -> list[tuple[str, ...]]:
     rows = []
     N = (result.get("meta") or {}).get("N")
     for key, item in result.items():
-        if not analyse.is_entry(item):
+        if not is_entry(item):
             continue
         measured = format_number(item["value"])
         if item.get("sem") is not None and not isinstance(item["value"], str):

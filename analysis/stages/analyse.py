@@ -27,6 +27,11 @@ Where T̄ comes from: the residual of the shear fit (shear_fits.fit_shear_state)
 thermal velocities with the fitted k0 shear mode removed. Unlike coarse-grained cells, this reads
 no shear gradient as heat (analysis/measure/fields.py quantifies that bias); the cell value is recorded
 as "T_bar_cells" for comparison.
+
+The dumps are read once, as one streamed MDAnalysis trajectory (analysis/measure/frame_measures.py
+FrameTable): each dump is measured once (shear fit, E, clusters, ξ, ℓ, early mode power) and
+every group reads those numbers; only the last dump and, for the viscosity, the late ones are
+kept whole.
 """
 
 from __future__ import annotations
@@ -43,11 +48,11 @@ import numpy as np
 from analysis.measure.windows import (EARLY_RATES_WINDOW, ENERGY_DECAY_DECADES, GROWTH_TAU_MAX,
                                       HAFF_TAU_MAX, PROFILE_BINS, TAU_FIT_MIN,
                                       VISCOSITY_WINDOW_TAU)
-from analysis.io import reading
-from analysis.io.reading import RunFolderError
+from analysis.io import reading, trajectory
+from analysis.io.entries import is_entry  # noqa: F401  (re-exported: the entry's reader)
+from analysis.io.reading import PartialRun, RunFolderError  # noqa: F401  (PartialRun re-exported)
 from analysis.fitting import clock_fits, fits, growth_fits, shear_fits
-from analysis.measure import coarsening, fourier, regimes
-from analysis.measure.fields import CoarseGrainedFields
+from analysis.measure import coarsening, frame_measures, regimes
 from analysis.models import theory, transport
 from analysis.stages import viscosity
 from physics.contracts import MASS, T0, finite_or_none, write_json_atomic
@@ -74,94 +79,25 @@ def entry(value, sem=None, window=None, window_of=None, theory=None, theory_labe
     return item
 
 
-def is_entry(item) -> bool:
-    return isinstance(item, dict) and "value" in item and "sem" in item
-
-
 # ---------------------------------------------------------------- per-frame measurements
+# The kernels of one dump and the one pass over a run's dumps live in
+# analysis/measure/frame_measures.py; every group below reads its FrameTable.
 
-def shear_fit_of(frame) -> shear_fits.ShearStateFit:
-    """The shear state of one frame (T̄ from the residual thermal velocities)."""
-    return shear_fits.fit_shear_state(frame.positions, frame.velocities, frame.box_length,
-                                      mass=MASS)
-
-
-def energy_of(frame) -> float:
-    """Kinetic energy per particle, flow included: (1/N) Σ ½ m v²."""
-    return float(0.5 * MASS * np.mean(np.sum(frame.velocities**2, axis=1)))
-
-
-def temperature_history(frames):
-    """τ and T̄ (Estimate) of every frame, T̄ from its shear fit."""
-    tau = np.array([f.tau for f in frames])
-    T = [shear_fit_of(f).T_bar for f in frames]
-    return tau, T
-
-
-def shear_mode_numbers(phi, alpha, n_max=3):
-    """Mode numbers (half plane) grouped by |n|², keeping only unstable k < k*⊥."""
-    modes = fourier.mode_numbers(n_max)
-    n_squared = (modes**2).sum(axis=1)
-    groups = {}
-    for n_sq in np.unique(n_squared):
-        groups[int(n_sq)] = modes[n_squared == n_sq]
-    return groups, theory.k_perp_star(phi, alpha)
-
-
-def early_frames(frames, growth_tau_max):
-    """The dumps of the early growth window. A dump's realised τ overshoots its target by a
-    fraction of a chunk (< 1%): select by the target, so that every seed has the same dumps."""
-    return [f for f in frames if f.tau <= growth_tau_max * 1.01]
-
-
-def transverse_mode_history(frames, phi, alpha):
-    """k (unstable ones only) and the power of each transverse mode in each frame.
-
-    The power is 1 + (|u_k⊥|² − Σ_j v_j⊥²)/(N T̄/m), averaged over the vectors of equal |k|:
-    Σ_j v_j⊥² is the incoherent floor (the value for positions uncorrelated with velocities),
-    so the power is 1 for noise and 1 + β g(τ; z) while a noise-driven mode grows at z⊥(k)
-    (growth_fits.growth_from_noise). T̄ is the coarse-grained temperature (every long-wavelength
-    flow removed), so a mode's own flow does not enter its normalisation.
-    """
-    groups, k_star = shear_mode_numbers(phi, alpha)
-    L = frames[0].box_length
-    kept = [n_sq for n_sq in groups if 2 * np.pi * np.sqrt(n_sq) / L < k_star]
-    k = np.array([2 * np.pi * np.sqrt(n_sq) / L for n_sq in kept])
-    power = np.empty((len(frames), len(kept)))
-    for i, frame in enumerate(frames):
-        fields = CoarseGrainedFields().compute(frame.positions, frame.velocities, L)
-        thermal = len(frame.positions) * fields.v0_bar**2 / 2.0     # N T̄/m
-        for j, n_sq in enumerate(kept):
-            modes = groups[n_sq]
-            u_k = fourier.particle_modes(frame.positions, frame.velocities, L, modes)
-            _, transverse = fourier.longitudinal_transverse(modes, u_k)
-            # incoherent floor Σ_j v_j⊥² (= N T̄/m at rest; includes other modes' flow energy)
-            k_hat = modes / np.linalg.norm(modes, axis=1, keepdims=True)
-            v_perp = frame.velocities[:, None, 1] * k_hat[None, :, 0] \
-                - frame.velocities[:, None, 0] * k_hat[None, :, 1]
-            floor = np.sum(v_perp**2, axis=0)
-            power[i, j] = 1.0 + np.mean(np.abs(transverse) ** 2 - floor) / thermal
-    return k, power
-
-
-def profiles_of(frame, shear: shear_fits.ShearStateFit, n_bins=PROFILE_BINS):
-    """δñ, δT̃ along the gradient axis with the fitted shear flow removed from each particle."""
-    fields = CoarseGrainedFields().compute(frame.positions, frame.velocities, frame.box_length)
-    flow = np.zeros_like(frame.velocities)
-    flow[:, shear.flow_axis] = shear.profile(frame.positions[:, shear.gradient_axis])
-    profile = fields.profile_along(shear.gradient_axis, n_bins, particle_flow=flow)
-    return fields, profile
+def temperature_history(measures):
+    """τ and T̄ (Estimate) of every measured dump (FrameMeasure), T̄ from its shear fit."""
+    return np.array([m.tau for m in measures]), [m.shear.T_bar for m in measures]
 
 
 # ---------------------------------------------------------------- groups of quantities
 
-def _final_state(frame, N, phi, alpha, n_bins):
-    shear = shear_fit_of(frame)
-    E = energy_of(frame)
+def _final_state(frame, measure, N, phi, alpha, n_bins):
+    """The last dump (`frame`, whole) with its FrameMeasure."""
+    shear = measure.shear
+    E = measure.energy
     T = shear.T_bar
     v0 = np.sqrt(2.0 * T.value / MASS)
     E_over_T = E / T.value
-    fields, profile = profiles_of(frame, shear, n_bins)
+    fields, profile = frame_measures.profiles_of(frame, shear, n_bins)
     gradient = "y" if shear.gradient_axis == 1 else "x"
     profiles = shear_fits.fit_density_temperature_profiles(
         profile.centers, profile.delta_n, profile.delta_T, shear.k0, shear.phase.value)
@@ -205,8 +141,8 @@ def _final_state(frame, N, phi, alpha, n_bins):
     }
 
 
-def _temperature_decay(frames, N, phi, alpha, tau_fit_min):
-    tau, T = temperature_history(frames)
+def _temperature_decay(measures, N, phi, alpha, tau_fit_min):
+    tau, T = temperature_history(measures)
     decay = fits.fit_temperature_decay(tau, [t.value for t in T], tau_min=tau_fit_min)
     return {
         "T_e_fit": entry(decay.T_e, window=decay.window, window_of="tau",
@@ -333,15 +269,14 @@ def _early_rates(timeseries, phi, alpha):
     }
 
 
-def _late_state_averages(frames, N, phi, alpha, tau_fit_min):
+def _late_state_averages(measures, N, phi, alpha, tau_fit_min):
     """A/v̄0 and E/T̄ averaged over the dumps with τ >= tau_fit_min (both constant there in
     theory); the sem is the scatter between dumps, so it includes the state's fluctuations."""
-    late = [f for f in frames if f.tau >= tau_fit_min]
+    late = [m for m in measures if m.tau >= tau_fit_min]
     if len(late) < 3:
         raise ValueError(f"{len(late)} dumps with τ >= {tau_fit_min}; at least 3 are needed")
-    shears = [shear_fit_of(f) for f in late]
-    scaled = np.array([s.scaled_amplitude.value for s in shears])
-    ratio = np.array([energy_of(f) / s.T_bar.value for f, s in zip(late, shears)])
+    scaled = np.array([m.shear.scaled_amplitude.value for m in late])
+    ratio = np.array([m.energy / m.shear.T_bar.value for m in late])
     window = [late[0].tau, late[-1].tau]
 
     def mean_sem(values):
@@ -349,7 +284,7 @@ def _late_state_averages(frames, N, phi, alpha, tau_fit_min):
 
     # the premise of the E tail: E ∝ T̄ in the late state. Measured as the change of E/T̄ over
     # the window from a log-linear fit through the late dumps (1 when stationary)
-    taus = np.array([f.tau for f in late])
+    taus = np.array([m.tau for m in late])
     drift = fits.fit_exponential_decay(taus, ratio)
     span = taus[-1] - taus[0]
     change = math.exp(-drift.rate.value * span)
@@ -432,42 +367,51 @@ def _viscosity(run_dir, settings, frames, N, phi, alpha, tau_fit_min, window_tau
     return out
 
 
-def _growth(frames, phi, alpha, growth_tau_max):
+def _growth(table, growth_tau_max):
     """The power history of the unstable shear modes at the early dumps. One run holds one
     realisation of each mode (two independent vectors per |k|), too few to fit z⊥(k) alone: the
     sweep fits it to the mean over seeds (analysis/stages/sweep.py)."""
-    early = early_frames(frames, growth_tau_max)
+    early = [m for m in table.measures if frame_measures.is_early(m.tau, growth_tau_max)]
     if len(early) < 3:
         raise ValueError(f"{len(early)} dumps with τ <= {growth_tau_max}; at least 3 are "
                          f"needed")
-    k, power = transverse_mode_history(early, phi, alpha)
+    k = table.mode_k
     if k.size < 1:
         raise ValueError("no unstable shear mode (k0 >= k*⊥)")
-    return {"mode_power": {"tau": [f.tau for f in early], "k": k.tolist(),
+    power = np.array([m.mode_power for m in early])
+    return {"mode_power": {"tau": [m.tau for m in early], "k": k.tolist(),
                            "power": power.tolist(),
                            "label": "|ũ_k⊥|² over its incoherent floor, per unstable |k|, "
                                     "at the early dumps (1 for noise)"}}
 
 
-def _regime_history(frames):
+def _classified(measures, N):
+    """regimes.classify_frames of the dumps `measures` (FrameMeasure), from their numbers."""
+    return regimes.classify_measured([m.shear.scaled_amplitude.value for m in measures],
+                                     [m.clusters for m in measures], N)
+
+
+def _regime_history(measures, N):
     """Every dump's regime on its own (analysis/measure/regimes.py regime_history): clusters near a
     threshold can come and go before the late dumps the run's regime is read from."""
-    return {"regime_history": regimes.regime_history(frames)}
+    return {"regime_history": [{"tau": float(m.tau), **_classified([m], N).as_dict()}
+                               for m in measures]}
 
 
-def _late_regime(frames):
+def _late_regime(measures, N):
     """The run's regime from its late dumps (regimes.classify_frames of regimes.late_frames), with
     the window it was read from: the sweep reads it here instead of the dumps."""
-    late = regimes.late_frames(frames)
-    return {"late_regime": {**regimes.classify_frames(late).as_dict(),
+    late = regimes.late_frames(measures)
+    return {"late_regime": {**_classified(late, N).as_dict(),
                             "late_from": regimes.LATE_FROM, "window": [late[0].tau, late[-1].tau],
                             "window_of": "tau"}}
 
 
-def _coarsening_history(frames):
+def _coarsening_history(measures):
     """ξ(τ), ℓ(τ) (analysis/measure/coarsening.py) and T̄ (shear-fit residual) at every dump."""
-    history = coarsening.length_history(frames)
-    history["T_bar"] = [t.value for t in temperature_history(frames)[1]]
+    history = coarsening.lengths_table([m.tau for m in measures], [m.t for m in measures],
+                                       [(m.xi, m.ell) for m in measures])
+    history["T_bar"] = [t.value for t in temperature_history(measures)[1]]
     history["label"] = ("per dump: ξ from the transverse velocity structure factor, ℓ from "
                         "S(k) (σ), T̄ from the shear fit's residual (T0)")
     return {"coarsening_history": history}
@@ -510,10 +454,6 @@ def _coarsening(history, timeseries, tau_fit_min):
 
 # ---------------------------------------------------------------- the whole run
 
-class PartialRun(ValueError):
-    """The run folder does not hold the complete run its run.json describes."""
-
-
 def analyse_run(run_dir, tau_fit_min=TAU_FIT_MIN, haff_tau_max=HAFF_TAU_MAX,
                 growth_tau_max=GROWTH_TAU_MAX, profile_bins=PROFILE_BINS,
                 allow_partial=False, viscosity_window_tau=VISCOSITY_WINDOW_TAU) -> dict:
@@ -528,34 +468,41 @@ def analyse_run(run_dir, tau_fit_min=TAU_FIT_MIN, haff_tau_max=HAFF_TAU_MAX,
         raise PartialRun(f"{run_dir} is not a complete run: {'; '.join(partial)}. Analyse it "
                          f"anyway with --allow-partial (analysis.json then says partial)")
     timeseries = reading.read_timeseries(run_dir)
-    frames = reading.read_frames(run_dir, skip_damaged=allow_partial)
-    if not frames:
-        raise reading.RunFolderError(f"run folder {run_dir} has no readable dumps")
     N, phi, alpha = int(settings["N"]), float(settings["phi"]), float(settings["alpha"])
+    # one streamed pass over the dumps; whole frames kept only for the viscosity's rebuild
+    rebuilds = bool(viscosity_window_tau) and N <= viscosity.N_MAX
+    table = frame_measures.FrameTable(phi, alpha, growth_tau_max,
+                                      keep_from_tau=tau_fit_min if rebuilds else None)
+    try:
+        table.compute(run_dir, skip_damaged=allow_partial)
+    except trajectory.NoReadableDump:
+        raise reading.RunFolderError(f"run folder {run_dir} has no readable dumps") from None
+    measures, final = table.measures, table.last_frame
     result = {"meta": {"run_dir": str(run_dir), "N": N, "phi": phi, "alpha": alpha,
-                       "tau_final": float(frames[-1].tau), "tau_fit_min": tau_fit_min,
+                       "tau_final": float(final.tau), "tau_fit_min": tau_fit_min,
                        "haff_tau_max": haff_tau_max, "growth_tau_max": growth_tau_max,
                        "status": settings.get("status"), "partial": bool(partial),
                        **({"partial_reasons": partial} if partial else {})},
               "skipped": {}}
     groups = {
-        "final_state": lambda: _final_state(frames[-1], N, phi, alpha, profile_bins),
-        "temperature_decay": lambda: _temperature_decay(frames, N, phi, alpha, tau_fit_min),
+        "final_state": lambda: _final_state(final, measures[-1], N, phi, alpha, profile_bins),
+        "temperature_decay": lambda: _temperature_decay(measures, N, phi, alpha, tau_fit_min),
         "temperature_from_omega": lambda: _temperature_from_omega(
             timeseries, N, phi, alpha, tau_fit_min, result.get("T_e_fit")),
         "tail": lambda: _tail(timeseries, N, phi, alpha, tau_fit_min),
         "haff": lambda: _haff(timeseries, phi, alpha, haff_tau_max),
         "energy_decay": lambda: _energy_decay(timeseries),
         "early_rates": lambda: _early_rates(timeseries, phi, alpha),
-        "late_state": lambda: _late_state_averages(frames, N, phi, alpha, tau_fit_min),
-        "growth": lambda: _growth(frames, phi, alpha, growth_tau_max),
-        "regime_history": lambda: _regime_history(frames),
-        "late_regime": lambda: _late_regime(frames),
-        "coarsening_history": lambda: _coarsening_history(frames),
+        "late_state": lambda: _late_state_averages(measures, N, phi, alpha, tau_fit_min),
+        "growth": lambda: _growth(table, growth_tau_max),
+        "regime_history": lambda: _regime_history(measures, N),
+        "late_regime": lambda: _late_regime(measures, N),
+        "coarsening_history": lambda: _coarsening_history(measures),
         "coarsening": lambda: _coarsening(result.get("coarsening_history"), timeseries,
                                           tau_fit_min),
-        "viscosity": lambda: _viscosity(run_dir, settings, frames, N, phi, alpha, tau_fit_min,
-                                        viscosity_window_tau, result.get("T_decay_rate")),
+        "viscosity": lambda: _viscosity(run_dir, settings, table.kept_frames, N, phi, alpha,
+                                        tau_fit_min, viscosity_window_tau,
+                                        result.get("T_decay_rate")),
     }
     uses_timeseries = ("temperature_from_omega", "tail", "haff", "early_rates", "energy_decay",
                        "coarsening")

@@ -27,15 +27,13 @@ from analysis.present.figures.style import (HYDRO_LINESTYLES, HYDRO_NAMES, legen
                                             name_the_run, panel_note, plain_log_ticks, plt,
                                             save_figure)
 from analysis.io import reading
+from analysis.io.entries import is_entry
 from analysis.fitting import growth_fits, shear_fits
-from analysis.measure import windows
+from analysis.measure import frame_measures, windows
 from analysis.measure.fields import CoarseGrainedFields
 from analysis.models import hydrodynamics, theory
-# TODO(issue 22): the figures still measure the dumps they draw through the analyse stage (shear
-# fit, profiles, mode history; plot_shear_growth refits the noise strength) and solve the 1D
-# hydrodynamics of the run: read the per-frame table the analyse stage is to write and the
-# hydro rule's per-N solution instead (tests/test_layers.py PRESENT_READS_A_STAGE)
-from analysis.stages import analyse, hydro_product
+# the stored 1D hydrodynamics, through its product's reader (hydro.json, <closure>.npz)
+from analysis.stages import hydro_product
 from analysis.stages.hydro_product import missing_products
 from analysis.present.report import load_or_analyse
 from physics.contracts import MASS, T0
@@ -159,7 +157,7 @@ def plot_shear_profile(frame, N, phi, alpha, ax=None, hydro=()):
     the zeroth-order A0 and (hydro: HydroHistories, one per closure) the 1D hydrodynamics'
     profiles."""
     fig, ax = _new_axes(ax)
-    shear = analyse.shear_fit_of(frame)
+    shear = frame_measures.shear_fit_of(frame)
     v0 = np.sqrt(2.0 * shear.T_bar.value / MASS)
     s = frame.positions[:, shear.gradient_axis]
     flow_component = frame.velocities[:, shear.flow_axis] / v0
@@ -185,26 +183,29 @@ def plot_shear_profile(frame, N, phi, alpha, ax=None, hydro=()):
     return fig
 
 
-def plot_energy_temperature(timeseries, frames, N, phi, alpha, analysis=None, ax=None,
-                            hydro=()):
+def plot_energy_temperature(timeseries, analysis, N, phi, alpha, ax=None, hydro=()):
     """Figure 5: E(τ) and T̄(τ) (log scale) with Haff's and the shear state's laws, and
     (hydro: HydroHistories, one per closure) the 1D hydrodynamics' E(τ) and T̄(τ) from T0 = 1.
-    The late law is the run's own fit as analysis.json holds it (`analysis`: its "T_decay_rate"
-    and "T_e_fit", with their window), not a second fit here."""
+    Every measured number is analysis.json's (`analysis`): T̄ at the dumps
+    ("coarsening_history"), the late law ("T_decay_rate", "T_e_fit", with their window) and
+    the final E/T̄ ("E_over_T"), not a second measurement here."""
     fig, ax = _new_axes(ax)
     tau, E = timeseries["tau"], timeseries["E"]
     ax.semilogy(tau, E, color="C0", label="E (per particle)")
-    tau_dumps, T_dumps = analyse.temperature_history(frames)
-    ax.semilogy(tau_dumps, [t.value for t in T_dumps], "o", color="C1", label="T̄ at the dumps")
+    dumps = analysis.get("coarsening_history")
+    if dumps:
+        ax.semilogy(dumps["tau"], dumps["T_bar"], "o", color="C1", label="T̄ at the dumps")
+    else:
+        print("fig5: no T̄ at the dumps drawn (analysis.json has no coarsening_history)",
+              file=sys.stderr)
     g0 = theory.gamma0(alpha)
     early = np.linspace(0, min(tau.max(), 60.0), 100)
     ax.semilogy(early, theory.haff_energy_tau(early, 1.0, g0), color="0.4", linestyle=":",
                 label="Haff: E0 exp(−2γ0τ)")
     ratio_theory = theory.energy_over_temperature(N, phi, alpha)
     title = "E and T̄"
-    fitted = analysis is not None and all(
-        analyse.is_entry(analysis.get(key)) and analysis[key].get("value") is not None
-        for key in ("T_decay_rate", "T_e_fit"))
+    fitted = all(is_entry(analysis.get(key)) and analysis[key].get("value") is not None
+                 for key in ("T_decay_rate", "T_e_fit"))
     if fitted:
         r, T_e = analysis["T_decay_rate"]["value"], analysis["T_e_fit"]["value"]
         tau_fit_min = float(analysis["T_decay_rate"]["window"][0])
@@ -228,11 +229,10 @@ def plot_energy_temperature(timeseries, frames, N, phi, alpha, analysis=None, ax
                     label=f"{hydro_name(history)}: T̄ (from T0)")
         ax.semilogy(history.tau, history.E, **{**style, "linestyle": "-", "linewidth": 0.9},
                     label=f"{hydro_name(history)}: E")
-    final = frames[-1]
-    shear = analyse.shear_fit_of(final)
-    E_over_T = analyse.energy_of(final) / shear.T_bar.value
-    sem = E_over_T * shear.T_bar.sem / shear.T_bar.value
-    title += f"; E/T̄ at τ = {final.tau:.4g}: {E_over_T:.2f} ± {sem:.2f} (theory {ratio_theory:.2f})"
+    final = analysis.get("E_over_T")
+    if is_entry(final) and final["value"] is not None:
+        title += (f"; E/T̄ at τ = {analysis['meta']['tau_final']:.4g}: {final['value']:.2f} ± "
+                  f"{final['sem']:.2f} (theory {ratio_theory:.2f})")
     ax.set_xlabel("τ (collisions per particle)")
     ax.set_ylabel("energy per particle (T0)")
     ax.set_title(title, fontsize=9)
@@ -244,8 +244,8 @@ def plot_density_temperature(frame, phi, alpha, n_bins=windows.PROFILE_BINS, ax=
     """Figure 7: δñ and δT̃ along the gradient, half-period fits, their amplitude ratio, and
     (hydro: HydroHistories, one per closure) the 1D hydrodynamics' δñ, δT̃."""
     fig, ax = _new_axes(ax)
-    shear = analyse.shear_fit_of(frame)
-    _, profile = analyse.profiles_of(frame, shear, n_bins)
+    shear = frame_measures.shear_fit_of(frame)
+    _, profile = frame_measures.profiles_of(frame, shear, n_bins)
     result = shear_fits.fit_density_temperature_profiles(profile.centers, profile.delta_n,
                                                    profile.delta_T, shear.k0, shear.phase.value)
     coord_name = "y" if shear.gradient_axis == 1 else "x"
@@ -294,17 +294,16 @@ def plot_haff(timeseries, phi, alpha, haff_tau_max=windows.HAFF_TAU_MAX, ax=None
     return fig
 
 
-def plot_shear_growth(frames, phi, alpha, growth_tau_max=windows.GROWTH_TAU_MAX, ax=None):
-    """The power of each unstable shear mode at the early dumps (1 = noise), with the theory's
-    z⊥(k) drawn through it as 1 + β g(τ; z⊥) (β fitted per mode, z fixed). z⊥ itself is fitted
-    by the sweep to the mean over seeds. None when there are < 3 early dumps or no unstable k."""
-    early = analyse.early_frames(frames, growth_tau_max)
-    if len(early) < 3:
+def plot_shear_growth(mode_power, phi, alpha, ax=None):
+    """The power of each unstable shear mode at the early dumps (1 = noise), as analysis.json
+    "mode_power" holds it, with the theory's z⊥(k) drawn through it as 1 + β g(τ; z⊥) (β fitted
+    per mode, z fixed: the drawing's one fit, of a parameter the analysis does not report). z⊥
+    itself is fitted by the sweep to the mean over seeds. None without "mode_power" (the growth
+    group was skipped: < 3 early dumps or no unstable k)."""
+    if not mode_power:
         return None
-    k, power = analyse.transverse_mode_history(early, phi, alpha)
-    if k.size == 0:
-        return None
-    tau = np.array([f.tau for f in early])
+    tau, k = np.asarray(mode_power["tau"], dtype=float), np.asarray(mode_power["k"], dtype=float)
+    power = np.asarray(mode_power["power"], dtype=float).reshape(tau.size, k.size)
     fig, ax = _new_axes(ax)
     grid = np.linspace(0.0, tau.max(), 200)
     for j, kj in enumerate(k):
@@ -338,31 +337,30 @@ def make_run_figures(run_dir, hydro=None) -> dict:
     # the figures draw a complete run only (a header-only timeseries.csv ended in a numpy error)
     partial = reading.partial_reasons(run_dir, settings)
     if partial:
-        raise analyse.PartialRun(f"{run_dir} is not a complete run: {'; '.join(partial)}. The "
+        raise reading.PartialRun(f"{run_dir} is not a complete run: {'; '.join(partial)}. The "
                                  f"figures need a complete run (python -m analysis analyse "
                                  f"--allow-partial measures what is readable)")
     timeseries = reading.read_timeseries(run_dir)
-    frames = reading.read_frames(run_dir)
+    final = reading.read_last_frame(run_dir)    # figs 3, 4, 7 draw its disks
     analysis, _ = load_or_analyse(run_dir)     # the numbers the figures draw, measured once
     N, phi, alpha = int(settings["N"]), float(settings["phi"]), float(settings["alpha"])
-    final = frames[-1]
     hydro = hydro_histories(N, phi, alpha, round(float(final.tau), 6),   # shared by figs 4, 5, 7
                             product=hydro)
     figures = {
         "fig3_snapshot": plot_snapshot(final),
         "fig4_shear_profile": plot_shear_profile(final, N, phi, alpha, hydro=hydro),
-        "fig5_energy_temperature": plot_energy_temperature(timeseries, frames, N, phi, alpha,
-                                                           analysis=analysis, hydro=hydro),
+        "fig5_energy_temperature": plot_energy_temperature(timeseries, analysis, N, phi, alpha,
+                                                           hydro=hydro),
         "fig7_density_temperature": plot_density_temperature(final, phi, alpha, hydro=hydro),
         "haff": plot_haff(timeseries, phi, alpha),
-        "shear_growth": plot_shear_growth(frames, phi, alpha),
+        "shear_growth": plot_shear_growth(analysis.get("mode_power"), phi, alpha),
     }
     for fig in figures.values():
         if fig is not None:
             name_the_run(fig, N, int(settings["seed"]))
     if figures["shear_growth"] is None:
-        print(f"shear_growth: skipped (fewer than 3 dumps with τ <= {windows.GROWTH_TAU_MAX:g})",
-              file=sys.stderr)
+        why = (analysis.get("skipped") or {}).get("growth", "analysis.json has no mode_power")
+        print(f"shear_growth: skipped ({why})", file=sys.stderr)
     return figures
 
 
