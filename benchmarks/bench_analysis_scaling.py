@@ -43,10 +43,11 @@ CROSSOVER_SIZES = (50, 100, 200, 400, 1000, 2000)
 DEFAULT_OUT = Path("results/large/benchmarks/analysis_scaling.json")
 
 
-def synthetic_run(folder, N, seed=1) -> RunSettings:
-    """A one-dump run folder of N disks, written by the driver's own RunFiles (gz)."""
-    s = RunSettings(N=N, phi=PHI, alpha=ALPHA, tau_end=600.0, dump_tau=(600.0,),
-                    dump_format="gz")
+def synthetic_run(folder, N, seed=1, dumps=1) -> RunSettings:
+    """A run folder of N disks with `dumps` dumps evenly to τ = 600 (one: at 600), each the same
+    shear-wave gas, written by the driver's own RunFiles (gz)."""
+    taus = tuple(float(t) for t in np.linspace(600.0 / dumps, 600.0, dumps))
+    s = RunSettings(N=N, phi=PHI, alpha=ALPHA, tau_end=600.0, dump_tau=taus, dump_format="gz")
     rng = np.random.default_rng(seed)
     L = s.box_length
     x = rng.uniform(0.0, L, (N, 2))
@@ -56,8 +57,10 @@ def synthetic_run(folder, N, seed=1) -> RunSettings:
     files = RunFiles(folder, s, is_root=True)
     files.prepare(resume=False)
     files.open(truncate_to=None)
-    files.write_dump(600.0, 1000, np.hstack([x, zeros]), np.hstack([v, zeros]),
-                     {"log_lambda": 0.0, "tau": 600.0, "t": 100.0, "lambda": 1.0, "E": 1.0})
+    for i, tau in enumerate(taus):
+        files.write_dump(tau, 1000 * (i + 1), np.hstack([x, zeros]), np.hstack([v, zeros]),
+                         {"log_lambda": 0.0, "tau": tau, "t": tau / 6.0, "lambda": 1.0,
+                          "E": 1.0})
     files.close()
     return s
 

@@ -4,10 +4,9 @@ at a time) and the analysis' own pass (FrameTable: every per-dump measurement).
 
     .venv/bin/python benchmarks/bench_frame_pass.py [--N 10000 100000] [--dumps 8]
 
-A synthetic gz run per N (bench_analysis_scaling.synthetic_run's state, written --dumps times by
-the driver's RunFiles); each way of reading runs in its own Python process, which reports its
-peak resident memory (ru_maxrss) and CPU seconds; "imports only" is the same process reading
-nothing. Prints a table; the numbers are this machine's, one process at a time.
+A synthetic gz run per N (bench_analysis_scaling.synthetic_run, the same state --dumps times);
+each way of reading runs in its own Python process, which reports its peak resident memory
+(ru_maxrss) and CPU seconds; "imports only" is the same process reading nothing. Prints a table; the numbers are this machine's, one process at a time.
 """
 
 from __future__ import annotations
@@ -19,15 +18,11 @@ import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from driver.run_files import RunFiles  # noqa: E402
-from driver.settings import RunSettings  # noqa: E402
+from benchmarks.bench_analysis_scaling import ALPHA, PHI, synthetic_run  # noqa: E402
 
-PHI, ALPHA = 0.4, 0.85
 WAYS = {
     "imports only": "pass",
     "all frames whole (reading.read_frames)": "frames = reading.read_frames(RUN)",
@@ -47,26 +42,6 @@ print(json.dumps({{"seconds": time.process_time() - t0,
 """
 
 
-def synthetic_run(folder, N, dumps, seed=1):
-    """A gz run folder of N disks with `dumps` dumps (the same shear-wave gas each time)."""
-    taus = tuple(float(t) for t in np.linspace(600.0 / dumps, 600.0, dumps))
-    s = RunSettings(N=N, phi=PHI, alpha=ALPHA, tau_end=600.0, dump_tau=taus, dump_format="gz")
-    rng = np.random.default_rng(seed)
-    L = s.box_length
-    x = rng.uniform(0.0, L, (N, 2))
-    v = rng.normal(0.0, 1.0, (N, 2))
-    v[:, 0] += 2.0 * np.cos(2.0 * np.pi * x[:, 1] / L)
-    zeros = np.zeros((N, 1))
-    files = RunFiles(folder, s, is_root=True)
-    files.prepare(resume=False)
-    files.open(truncate_to=None)
-    for i, tau in enumerate(taus):
-        files.write_dump(tau, 1000 * (i + 1), np.hstack([x, zeros]), np.hstack([v, zeros]),
-                         {"log_lambda": 0.0, "tau": tau, "t": tau / 6.0, "lambda": 1.0,
-                          "E": 1.0})
-    files.close()
-
-
 def probe(work, run) -> dict:
     out = subprocess.run([sys.executable, "-c", PROBE.format(work=work), str(run)],
                          capture_output=True, text=True, cwd=ROOT, check=True)
@@ -83,7 +58,7 @@ def main(argv=None) -> int:
     print(f"{'N':>8} {'dumps':>5}  {'way of reading':44s} {'peak MB':>8} {'CPU s':>7}")
     for N in args.N:
         with tempfile.TemporaryDirectory() as tmp:
-            synthetic_run(tmp, N, args.dumps)
+            synthetic_run(tmp, N, dumps=args.dumps)
             for name, work in WAYS.items():
                 m = probe(work, tmp)
                 print(f"{N:8d} {args.dumps:5d}  {name:44s} {m['peak_MB']:8.0f} "

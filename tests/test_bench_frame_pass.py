@@ -8,8 +8,8 @@ from analysis.measure import frame_measures
 
 
 def test_the_synthetic_run_is_measured_by_the_pass(tmp_path):
-    from benchmarks.bench_frame_pass import ALPHA, PHI, synthetic_run
-    synthetic_run(tmp_path, 200, 3)
+    from benchmarks.bench_analysis_scaling import ALPHA, PHI, synthetic_run
+    synthetic_run(tmp_path, 200, dumps=3)
     assert len(reading.read_frames(tmp_path)) == 3
     table = frame_measures.FrameTable(PHI, ALPHA).compute(tmp_path)
     assert [m.tau for m in table.measures] == [200.0, 400.0, 600.0]
