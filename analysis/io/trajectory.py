@@ -1,12 +1,18 @@
-"""A run's whole dump series as ONE MDAnalysis trajectory, streamed frame by frame.
+"""A run's whole dump series read by one MDAnalysis Universe, streamed frame by frame.
 
 * ``dump_rows(run_dir)``      -> frames.csv rows in τ order, each with its dump's ``path``
-* ``universe(run_dir)``       -> an MDAnalysis Universe over every dump (text or .gz) of the run
-* ``iter_frames(run_dir)``    -> one ``analysis.io.reading.Frame`` at a time (bounded memory: the
-  chain reader holds one timestep; a 10⁶-disk frame is ~50 MB as float64 positions+velocities)
+* ``iter_frames(run_dir)``    -> one ``analysis.io.reading.Frame`` at a time (bounded memory: one
+  timestep in memory; a 10⁶-disk frame is ~50 MB as float64 positions+velocities)
 * ``FramePass(run_dir, measures).run()`` -> ``.results.table``: one row per frame of the
-  frames.csv values and of each measure (a function of a Frame), in the MDAnalysis AnalysisBase
-  idiom (_prepare / _single_frame / _conclude)
+  frames.csv values and of each measure (a function of a Frame), in MDAnalysis' AnalysisBase
+  idiom (_prepare / _single_frame / _conclude, an MDAnalysis ``Results``)
+
+One Universe (the topology from the first dump) whose trajectory is each dump in turn
+(``Universe.load_new``): every dump is parsed once. MDAnalysis' ChainReader over the same files
+(one trajectory of all dumps, which AnalysisBase iterates) parses each ~4 times (26 parses for
+6 dumps: each sub-reader reads its first frame when opened, and again at each of the chain's
+two rewinds), measured 3× the CPU of the one-parse read at 10⁴–10⁵ disks
+(benchmarks/bench_frame_pass.py; docs/performance.md §6c).
 
 Precision: float32, MDAnalysis' own. Measured (tests/test_trajectory.py, a 400-disk dump at
 %.17g): positions within 1e-6·L of the text, E from the velocities within 1e-7 relative. At
@@ -22,7 +28,7 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-from MDAnalysis.analysis.base import AnalysisBase, Results
+from MDAnalysis.analysis.base import Results
 
 from analysis.io.reading import (Frame, _read_dump_header, _resolve_dump_path, check_dump_complete,
                               read_frame_table, wrap_into_box)
@@ -55,21 +61,30 @@ def dump_rows(run_dir, skip_damaged=False) -> list[dict]:
     return sorted(rows, key=lambda r: r["tau"])
 
 
-def universe(run_dir, rows=None):
-    """One Universe over every dump of the run (MDAnalysis ChainReader of LAMMPSDUMP files)."""
+def _open(path):
+    """A Universe over one dump (MDAnalysis' LAMMPSDUMP reader)."""
     import MDAnalysis as mda
 
-    rows = dump_rows(run_dir) if rows is None else rows
-    paths = [str(r["path"]) for r in rows]
     with warnings.catch_warnings():
         # MDAnalysis guesses masses (all 1, as here) and warns; dt=1 keeps time = step.
         warnings.simplefilter("ignore", UserWarning)
-        u = mda.Universe(paths[0], paths, format="LAMMPSDUMP", topology_format="LAMMPSDUMP",
-                         dt=1.0)
-    if u.trajectory.n_frames != len(paths):
-        raise ValueError(f"{run_dir}: {u.trajectory.n_frames} snapshots in {len(paths)} dumps "
-                         f"(expected one per file)")
-    return u
+        return mda.Universe(str(path), format="LAMMPSDUMP", topology_format="LAMMPSDUMP",
+                            dt=1.0)
+
+
+def universes(rows):
+    """One Universe, positioned at each dump of `rows` in turn (the first dump's topology, its
+    trajectory replaced by the next dump's: one parse a dump)."""
+    u = None
+    for row in rows:
+        if u is None:
+            u = _open(row["path"])
+        else:
+            u.load_new(str(row["path"]), format="LAMMPSDUMP", dt=1.0)
+        if u.trajectory.n_frames != 1:
+            raise ValueError(f"{row['path']}: expected one snapshot per dump file, found "
+                             f"{u.trajectory.n_frames}")
+        yield u
 
 
 def frame_of(u, row) -> Frame:
@@ -87,37 +102,39 @@ def frame_of(u, row) -> Frame:
                  t=row["t"], lam=row["lambda"], E=row["E"], path=str(row["path"]))
 
 
-def iter_frames(run_dir, skip_damaged=False):
+def iter_frames(run_dir, skip_damaged=False, rows=None):
     """Each dump of the run as a Frame, in τ order, one in memory at a time."""
-    rows = dump_rows(run_dir, skip_damaged=skip_damaged)
-    u = universe(run_dir, rows)
-    for ts, row in zip(u.trajectory, rows):
+    rows = dump_rows(run_dir, skip_damaged=skip_damaged) if rows is None else rows
+    for u, row in zip(universes(rows), rows):
         yield frame_of(u, row)
 
 
-class FramePass(AnalysisBase):
+class FramePass:
     """One pass over the run's trajectory: per frame the frames.csv values and each of
     `measures` ({name: function(Frame) -> any}); ``results.table`` holds {column: list over
     frames}, ``results.frames`` the frame count, ``results.kept`` {index: Frame} of the frames
     for which keep(index, row) is true (none by default: one frame in memory at a time).
     rows: dump_rows(run_dir) when the caller has them already."""
 
-    def __init__(self, run_dir, measures=None, skip_damaged=False, rows=None, keep=None,
-                 **kwargs):
+    def __init__(self, run_dir, measures=None, skip_damaged=False, rows=None, keep=None):
+        self._run_dir = run_dir
         self._rows = dump_rows(run_dir, skip_damaged=skip_damaged) if rows is None else rows
-        self._universe = universe(run_dir, self._rows)
-        super().__init__(self._universe.trajectory, **kwargs)
         self._measures = dict(measures or {})
         self._keep = keep
+
+    def run(self) -> "FramePass":
+        self._prepare()
+        for index, frame in enumerate(iter_frames(self._run_dir, rows=self._rows)):
+            self._single_frame(index, frame)
+        self._conclude()
+        return self
 
     def _prepare(self):
         self.results = Results(table={name: [] for name in (*TABLE_COLUMNS, *self._measures)},
                                kept={})
 
-    def _single_frame(self):
-        index = self._ts.frame
-        row = self._rows[index]      # the chain's frame i is the i-th dump by τ
-        frame = frame_of(self._universe, row)
+    def _single_frame(self, index, frame):
+        row = self._rows[index]
         table = self.results.table
         for name in TABLE_COLUMNS:
             table[name].append(row[name])
