@@ -39,7 +39,7 @@ STAGE_OF_RULE = {
     "simulate": "runs", "simulate_scene": "runs", "simulate_stiff_limit": "runs",
     "analyse": "analysis", "analyse_scene": "analysis", "analyse_stiff_limit": "analysis",
     "hydrodynamics": "hydrodynamics", "hydrodynamics_scene": "hydrodynamics",
-    "sweep": "sweep (merge)",
+    "sweep": "sweep (merge)", "stiff_limit_summary": "sweep (merge)",   # the stiff-limit fit
     "theory_figures": "figures", "run_figures": "figures", "run_figures_scene": "figures",
     "sweep_figures": "figures", "sweep_figures_scene": "figures", "diagram_figures": "figures",
     "stiff_limit_figure": "figures", "figures": "figures",
