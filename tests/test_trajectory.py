@@ -1,5 +1,5 @@
-"""Tests of analysis/io/trajectory.py: a run's dumps (text or gz) as one streamed MDAnalysis
-trajectory, and its per-frame pass, against today's reader (analysis/io/reading.py)."""
+"""Tests of analysis/io/trajectory.py: a run's dumps (text or gz) streamed through one MDAnalysis
+Universe, and its per-frame pass, against today's reader (analysis/io/reading.py)."""
 
 import json
 

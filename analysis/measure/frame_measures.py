@@ -5,7 +5,7 @@ from its residual), ``energy_of``, ``profiles_of`` (δñ, δT̃ across the shear
 shear modes' power (``shear_mode_numbers``, ``transverse_mode_power``).
 
 ``FrameTable(phi, alpha, growth_tau_max, keep_from_tau).compute(run_dir)`` streams the run's
-dumps as one MDAnalysis trajectory (analysis/io/trajectory.py FramePass, one frame in memory)
+dumps through one MDAnalysis Universe (analysis/io/trajectory.py FramePass, one frame in memory)
 and keeps, per dump, a ``FrameMeasure``: the shear fit, E, the clusters of its coarse cells
 (structure.cluster_measure), ξ and ℓ (coarsening.frame_lengths), and at the early dumps the
 shear-mode power. Every group of analysis/stages/analyse.py reads these rows; only the last

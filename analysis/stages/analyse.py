@@ -28,7 +28,7 @@ thermal velocities with the fitted k0 shear mode removed. Unlike coarse-grained 
 no shear gradient as heat (analysis/measure/fields.py quantifies that bias); the cell value is recorded
 as "T_bar_cells" for comparison.
 
-The dumps are read once, as one streamed MDAnalysis trajectory (analysis/measure/frame_measures.py
+The dumps are read once, streamed through one MDAnalysis Universe (analysis/measure/frame_measures.py
 FrameTable): each dump is measured once (shear fit, E, clusters, ξ, ℓ, early mode power) and
 every group reads those numbers; only the last dump and, for the viscosity, the late ones are
 kept whole.
