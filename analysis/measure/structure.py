@@ -56,6 +56,8 @@ S_K_BACKEND = "numpy"
 # grid: the grid costs ~4e-4–9e-4 s a frame at N <= 400 (binning and a >= 56² transform), the
 # direct sum less up to 1.4e3 terms (S(k) of 100 disks) and, in 2 of 3 timings, more from
 # 4.8e3 (200 disks; benchmarks/bench_analysis_scaling.py --crossover, docs/large-systems.md).
+# On an idle machine the crossover lies between 4.8e3 (direct 1.3x faster, 0.2 ms a frame)
+# and 2.2e4 terms (grid 2.6x faster): kept at 2000, where either costs < 1 ms a frame.
 DIRECT_SUM_MAX_TERMS = 2000
 DISK_AREA = unit_ball_volume(2) * 0.25   # π(σ/2)², σ = 1
 
