@@ -15,14 +15,20 @@ pipeline's run.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from dataclasses import fields
 
-from driver.checkpoint import CHECKPOINT_MINUTES
-from driver.lammps_paths import LammpsPathError, check_lammps_path
-from driver.plugin import PLUGIN_CHANGED
-from driver.settings import DEFAULT_DUMP_TAU, DEFAULT_PRESET, RunSettings
-from physics.contracts import DUMP_FORMATS
+# One BLAS thread per process, set before numpy is first imported: each MPI rank has its core,
+# and the driver's few array operations left numpy's OpenBLAS threads spinning on the other
+# core, 8 % of a run's CPU at N = 400 (docs/performance.md §4c). An explicit setting is kept.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from driver.checkpoint import CHECKPOINT_MINUTES  # noqa: E402  (after the BLAS setting)
+from driver.lammps_paths import LammpsPathError, check_lammps_path  # noqa: E402
+from driver.plugin import PLUGIN_CHANGED  # noqa: E402
+from driver.settings import DEFAULT_DUMP_TAU, DEFAULT_PRESET, RunSettings  # noqa: E402
+from physics.contracts import DUMP_FORMATS  # noqa: E402
 
 # command-line flag -> RunSettings field (every field is settable)
 _FLAG_NAMES = {f.name: "--" + f.name.replace("_", "-") for f in fields(RunSettings)}

@@ -4,6 +4,7 @@ Small fast runs (N <= 1000, a few collisions per particle, ~1e4 steps each).
 """
 
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -468,6 +469,20 @@ def test_the_driver_run_path_imports_no_heavy_module():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=True, cwd=Path(__file__).resolve().parent.parent)
     assert done.stdout.strip() == "[]"
+
+
+def test_the_driver_runs_numpy_on_one_blas_thread_unless_told_otherwise():
+    # the setting must come before numpy's first import, which is where OpenBLAS reads it
+    code = ("import os, sys, driver.__main__\n"
+            "print(os.environ['OPENBLAS_NUM_THREADS'], 'numpy' in sys.modules)")
+    root = Path(__file__).resolve().parent.parent
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, cwd=root, env=env)
+    assert done.stdout.split() == ["1", "True"]
+    kept = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, cwd=root, env={**env, "OPENBLAS_NUM_THREADS": "2"})
+    assert kept.stdout.split() == ["2", "True"]
 
 
 def test_recorded_versions_are_the_installed_distributions():
