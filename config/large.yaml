@@ -1,11 +1,12 @@
-# The large-system scene (issue 25): one box of 10^5 disks at phi 0.4, alpha 0.85, two MPI
-# ranks, gz dumps, to the tau where its late regime (clusters) is reached. Its summary.json
-# carries `coarsening` (the growth exponents of xi and ell, the decay exponents of E and T)
-# and `regime_history` (the regime of every dump). Cost on two cores: docs/large-systems.md.
+# The large-system scene (issue 25): boxes of 10^4 and 10^5 disks at phi 0.4, alpha 0.85, two
+# MPI ranks, gz dumps, to the tau where their late regime (clusters) is reached; the two box
+# sizes show where the finite box takes over the coarsening. Its summary.json carries, per
+# size, `coarsening` (the growth exponents of xi and ell, the decay exponents of E and T) and
+# `regime_history` (the regime of every dump). Cost on two cores: docs/large-systems.md.
 # Use: bash scripts/main.sh --configfile config/large.yaml
 
 results: results/large
-N: [100000]
+N: [10000, 100000]
 seeds: [1]
 phi: 0.4
 alpha: 0.85

@@ -264,11 +264,14 @@ FIG6 = ("fig6_sweep.png", "Figure 6 of the default job: E(t) tails of every N, B
 FIG4 = ("fig4_shear_profile.png", "Figure 4 of the default job (N = 400, seed 1): the flow of "
         "every disk across the shear, the fitted A cos(k0 s + θ), against A0")
 def large_summary(results: Path, summary: dict) -> dict:
-    """The large scene's numbers (docs/large-systems.md): its coarsening exponents with their
-    predictions, the regime of every dump, and the analysis cost per frame against N
-    (RESULTS/benchmarks/analysis_scaling.json of benchmarks/bench_analysis_scaling.py)."""
-    scene = (summary.get("scenes") or [{}])[0]
-    if not summary.get("coarsening") or not scene.get("regime_history"):
+    """The large scenes' numbers (docs/large-systems.md), one entry per box size: the coarsening
+    exponents with their predictions and the regime of every dump; and the analysis cost per
+    frame against N (RESULTS/benchmarks/analysis_scaling.json of
+    benchmarks/bench_analysis_scaling.py)."""
+    from physics.gas import box_length
+
+    scenes = summary.get("scenes") or []
+    if not scenes or not all(s.get("coarsening") and s.get("regime_history") for s in scenes):
         raise DocsError(f"--results {results}: summary.json has no coarsening or "
                         f"regime_history (run config/large.yaml to its end)")
     cost = results / LARGE_COST
@@ -276,47 +279,69 @@ def large_summary(results: Path, summary: dict) -> dict:
         raise DocsError(f"--results {results}: no {cost} (run .venv/bin/python -m "
                         f"benchmarks.bench_analysis_scaling --crossover --out {cost})")
     keep = ("mean", "sem", "window", "window_of", "prediction", "prediction_label")
-    return {"scene": {k: scene.get(k) for k in ("phi", "alpha", "N", "seeds", "k0",
-                                                "kstar_perp", "kstar_H", "regime_measured",
-                                                "regime_theory", "transient_clusters")},
-            "coarsening": {name: {k: e.get(k) for k in keep}
-                           for name, e in summary["coarsening"].items()},
-            "regime_history": [[{"tau": d["tau"], "regime": d["regime"]} for d in seed or []]
-                               for seed in scene["regime_history"]],
-            "analysis_cost": json.loads(cost.read_text())}
+    return {"scenes": [
+        {**{k: scene.get(k) for k in ("phi", "alpha", "N", "seeds", "k0", "kstar_perp",
+                                      "kstar_H", "regime_measured", "regime_theory",
+                                      "transient_clusters")},
+         "L": float(box_length(scene["N"], scene["phi"])),
+         "coarsening": {name: {k: e.get(k) for k in keep}
+                        for name, e in scene["coarsening"].items()},
+         "regime_history": [[{"tau": d["tau"], "regime": d["regime"]} for d in seed or []]
+                            for seed in scene["regime_history"]]}
+        for scene in sorted(scenes, key=lambda s: s["N"])],
+        "analysis_cost": json.loads(cost.read_text())}
+
+
+def _box(scene) -> str:
+    return f"N = {scene['N']:,} (L = {number(scene['L'])} σ)"
 
 
 def coarsening_table(data: dict) -> str:
-    """Each exponent of the large scene beside the literature's prediction."""
-    lines = ["| exponent | measured | window | predicted | the prediction |",
-             "| --- | --- | --- | --- | --- |"]
-    for name, e in data["coarsening"].items():
-        window = e.get("window") or []
-        clock = {"tau": "τ"}.get(e.get("window_of"), e.get("window_of"))
-        where = (f"{clock} {number(window[0])}–{number(window[1])}"
-                 if len(window) == 2 else "—")
-        measured = plus_minus(e)
-        lines.append(f"| `{name}` | {measured} | {where} | {number(e.get('prediction'))} | "
-                     f"{e.get('prediction_label') or ''} |")
+    """Each exponent of the large scenes, one column per box size, beside the literature's
+    prediction."""
+    scenes = data["scenes"]
+    lines = ["| exponent | " + " | ".join(_box(s) for s in scenes)
+             + " | predicted | the prediction |",
+             "| --- |" + " --- |" * (len(scenes) + 2)]
+    names = list(dict.fromkeys(n for s in scenes for n in s["coarsening"]))
+    for name in names:
+        cells, first = [], None
+        for scene in scenes:
+            e = scene["coarsening"].get(name)
+            if e is None:
+                cells.append("—")
+                continue
+            first = first or e
+            window = e.get("window") or []
+            clock = {"tau": "τ"}.get(e.get("window_of"), e.get("window_of"))
+            where = (f" ({clock} {number(window[0])}–{number(window[1])})"
+                     if len(window) == 2 else "")
+            cells.append(f"{plus_minus(e)}{where}")
+        lines.append(f"| `{name}` | " + " | ".join(cells) + f" | {number(first.get('prediction'))}"
+                     f" | {first.get('prediction_label') or ''} |")
     return "\n".join(lines) + "\n"
 
 
 def regime_table(data: dict) -> str:
-    """The regime of every dump of each seed, and whether clusters came and went."""
-    history = data["regime_history"]
-    lines = ["| τ | " + " | ".join(f"seed {s}" for s in data["scene"]["seeds"]) + " |",
-             "| --- |" + " --- |" * len(history)]
-    for i, dump in enumerate(history[0]):
+    """The regime of every dump of each box and seed, and whether clusters came and went."""
+    scenes = data["scenes"]
+    columns = [(scene, seed, history) for scene in scenes
+               for seed, history in zip(scene["seeds"], scene["regime_history"])]
+    lines = ["| τ | " + " | ".join(f"N = {sc['N']:,}, seed {seed}" for sc, seed, _ in columns)
+             + " |", "| --- |" + " --- |" * len(columns)]
+    for i, dump in enumerate(columns[0][2]):
         lines.append(f"| {number(dump['tau'])} | " + " | ".join(
-            seed[i]["regime"] if i < len(seed) else "—" for seed in history) + " |")
-    sc = data["scene"]
-    tc = sc.get("transient_clusters") or {}
-    firsts = ", ".join(number(t) for t in tc.get("first_tau") or [] if t is not None)
-    clusters = (f"clusters appeared in {tc.get('seeds_appeared')} of {len(history)} seeds "
-                f"(first at τ = {firsts}) and dissolved in {tc.get('seeds_dissolved')}"
-                if tc.get("appeared") else "no dump showed clusters")
-    lines.append(f"\nLate regime {sc['regime_measured']} (theory: {sc['regime_theory']}); "
-                 f"{clusters}.")
+            h[i]["regime"] if i < len(h) else "—" for _, _, h in columns) + " |")
+    lines.append("")
+    for sc in scenes:
+        tc = sc.get("transient_clusters") or {}
+        firsts = ", ".join(number(t) for t in tc.get("first_tau") or [] if t is not None)
+        clusters = (f"clusters appeared in {tc.get('seeds_appeared')} of "
+                    f"{len(sc['regime_history'])} seeds (first at τ = {firsts}) and dissolved "
+                    f"in {tc.get('seeds_dissolved')}" if tc.get("appeared")
+                    else "no dump showed clusters")
+        lines.append(f"- N = {sc['N']:,}: late regime {sc['regime_measured']} (theory: "
+                     f"{sc['regime_theory']}); {clusters}.")
     return "\n".join(lines) + "\n"
 
 

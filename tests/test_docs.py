@@ -286,20 +286,29 @@ def test_rewriting_from_new_results_dates_and_rewrites_the_blocks(docs_copy):
 
 
 def large_results(where: Path) -> Path:
-    """A results folder of config/large.yaml's shape: summary.json with coarsening and a
-    regime history of one seed, and the analysis benchmark's JSON."""
+    """A results folder of config/large.yaml's shape: summary.json with two box sizes, each
+    with its coarsening and the regime history of one seed, and the analysis benchmark's
+    JSON."""
     results = where / "results" / "large"
     (results / "benchmarks").mkdir(parents=True)
     (results / "config.yaml").write_text("results: results/large\n")
-    law = {"mean": 0.48, "sem": 0.05, "window": [50.0, 400.0], "window_of": "tau", "seeds": 1,
-           "prediction": 0.5, "prediction_label": "ξ ∝ τ^½ (van Noije et al. 1997)"}
-    history = [{"tau": 10.0, "regime": "shear"}, {"tau": 400.0, "regime": "clusters"}]
-    scene = {"phi": 0.4, "alpha": 0.85, "N": 100000, "seeds": [1], "regime_measured": "clusters",
-             "regime_theory": "clusters", "regime_history": [history],
-             "transient_clusters": {"appeared": True, "seeds_appeared": 1, "seeds_dissolved": 0,
-                                    "first_tau": [400.0], "dissolved": [False]}}
+
+    def scene(N, xi, regimes, first_tau):
+        law = {"mean": xi, "sem": 0.05, "window": [50.0, 400.0], "window_of": "tau", "seeds": 1,
+               "prediction": 0.5, "prediction_label": "ξ ∝ τ^½ (van Noije et al. 1997)"}
+        history = [{"tau": tau, "regime": r} for tau, r in zip((10.0, 400.0), regimes)]
+        return {"phi": 0.4, "alpha": 0.85, "N": N, "seeds": [1], "regime_measured": regimes[-1],
+                "regime_theory": "clusters", "regime_history": [history],
+                "coarsening": {"xi_growth_exponent": law},
+                "transient_clusters": {"appeared": first_tau is not None,
+                                       "seeds_appeared": int(first_tau is not None),
+                                       "seeds_dissolved": 0, "first_tau": [first_tau],
+                                       "dissolved": [False if first_tau else None]}}
+    # the sweep lists its scenes by N; the page by N too, whatever the order
     (results / "summary.json").write_text(json.dumps(
-        {"runs": [{"N": 100000}], "scenes": [scene], "coarsening": {"xi_growth_exponent": law}}))
+        {"runs": [{"N": 100000}, {"N": 10000}],
+         "scenes": [scene(100000, 0.48, ("shear", "clusters"), 400.0),
+                    scene(10000, 0.21, ("shear", "shear"), None)]}))
     cost = {"load_average": 3.0, "scaling": [
         {"N": 10000, "L": 140.0, "dump_MB": 0.4,
          "groups": {"read": {"seconds": 0.4, "peak_MB": 2.0},
@@ -313,9 +322,14 @@ def test_the_large_scene_renders_its_exponents_regimes_and_cost(docs_copy):
     assert {str(p.relative_to(docs_copy)) for p in changed} == {"docs/data/large.json",
                                                                  "docs/large-systems.md"}
     text = (docs_copy / "docs" / "large-systems.md").read_text()
-    assert "| `xi_growth_exponent` | 0.480 ± 0.050 | τ 50–400 | 0.5 | ξ ∝ τ^½" in text
-    assert "| 400 | clusters |" in text and "Late regime clusters (theory: clusters); " \
-        "clusters appeared in 1 of 1 seeds (first at τ = 400) and dissolved in 0." in text
+    assert "| exponent | N = 10,000 (L = 140 σ) | N = 100,000 (L = 443 σ) | predicted |" in text
+    assert ("| `xi_growth_exponent` | 0.210 ± 0.050 (τ 50–400) | 0.480 ± 0.050 (τ 50–400) | "
+            "0.5 | ξ ∝ τ^½") in text
+    assert "| τ | N = 10,000, seed 1 | N = 100,000, seed 1 |" in text
+    assert "| 400 | shear | clusters |" in text
+    assert ("- N = 100,000: late regime clusters (theory: clusters); clusters appeared in 1 of "
+            "1 seeds (first at τ = 400) and dissolved in 0.") in text
+    assert "- N = 10,000: late regime shear (theory: clusters); no dump showed clusters." in text
     assert "| read | 0.4, 2 |" in text and "| growth | not run |" in text
     assert render_docs.problems() == []
 

@@ -239,13 +239,15 @@ def test_the_simulate_rule_passes_the_rank_count_to_the_driver(tmp_path):
                      result.stdout), result.stdout[-3000:]
 
 
-@pytest.mark.parametrize("name, N, ranks", [("large", 100000, 2), ("large-1e6", 1000000, 64)])
-def test_the_large_scenes_plan_one_gz_run_on_their_ranks(tmp_path, name, N, ranks):
-    # the plan only (snakemake -n): the run itself is ~20 min on two cores
+@pytest.mark.parametrize("name, N, ranks, runs", [("large", 100000, 2, 2),
+                                                   ("large-1e6", 1000000, 64, 1)])
+def test_the_large_scenes_plan_gz_runs_on_their_ranks(tmp_path, name, N, ranks, runs):
+    # the plan only (snakemake -n): config/large.yaml's runs (10^4 and 10^5 disks) take
+    # minutes on two cores
     result = snakemake(tmp_path, "-n", "-p", "--configfile", str(ROOT / "config" / f"{name}.yaml"))
     assert result.returncode == 0, result.stderr[-3000:]
     counts = job_counts(result.stdout)
-    assert counts["simulate"] == counts["analyse"] == 1 and "stiff_limit_run" not in counts
+    assert counts["simulate"] == counts["analyse"] == runs and "stiff_limit_run" not in counts
     assert re.search(rf" -n {ranks} env PYTHONPATH={WORD} {WORD} -m driver run .*--ranks {ranks} "
                      rf".*--N {N} .*--dump-format gz", result.stdout), result.stdout[-3000:]
 

@@ -132,6 +132,18 @@ def finished_runs(results: Path, plan: Plan) -> None:
                 (folder / "run.json").write_text(json.dumps({**record, "status": "complete"}))
 
 
+def test_gz_runs_are_the_gz_configs_own_runs(tmp_path):
+    # a driver given --dump-format gz (the simulate rule's option) records "gz": the same
+    # config planned again over its finished runs (one more N, a rerun) must not refuse them
+    results = tmp_path / "results"
+    finished_runs(results, plan_of(results=str(results)))
+    for record in results.glob("runs/*/*/run.json"):
+        record.write_text(json.dumps({**json.loads(record.read_text()), "dump_format": "gz"}))
+    Plan(merged_test_config({"dump_format": "gz"}), str(results), PLUGIN, ROOT).check()
+    with pytest.raises(ValueError, match="dump_format = 'gz' in run.json, 'text' in the config"):
+        Plan(merged_test_config(), str(results), PLUGIN, ROOT).check()
+
+
 def test_runs_of_other_settings_are_refused_in_the_main_process_only(tmp_path):
     results = tmp_path / "results"
     finished_runs(results, plan_of(results=str(results)))

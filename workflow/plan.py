@@ -210,6 +210,8 @@ class Plan:
 
         scene = self.scenes[0] if scene is None else scene
         optional = {} if self.config.get("chunk_tau") is None else {"chunk_tau": self.config["chunk_tau"]}
+        if "dump_format" in self.config:      # the simulate rule passes it (common.smk)
+            optional["dump_format"] = self.config["dump_format"]
         return RunSettings(N=N, seed=seed, phi=scene["phi"], alpha=scene["alpha"],
                            tau_end=scene["tau_end"], dump_tau=tuple(scene["dump_tau"]),
                            **accuracy_settings, **optional)
