@@ -16,6 +16,8 @@ skip. Each test runs snakemake in a temporary folder, so nothing is written into
   names the job's SLURM log and prints the driver's reason.
 - a run at its job's time limit: SLURM's SIGTERM (the profile's --signal) makes the driver
   checkpoint and stop (run.json "interrupted"); the same command then completes the run.
+- the project and its results under folders with spaces in their names: the jobs run (each
+  job's command line quotes the venv's Python).
 - a partition the cluster lacks: the workflow stops before any submission, naming the setting
   (workflow/rules/slurm.smk).
 - jobs that vanish from the queue (the controller restarted without its job records): the
@@ -114,6 +116,25 @@ def test_tiny_config_through_slurm_equals_a_local_run(slurm_cluster, workdir):
     assert len(jobs) == 1, f"expected one grouped SLURM job for 4 runs, got {sorted(jobs)}"
     job = slurm_job(jobs.pop())
     assert job["JobState"] == "COMPLETED" and job["NumTasks"] == "1", job
+
+
+def test_a_project_and_results_under_folders_with_spaces(slurm_cluster, workdir):
+    # the project seen through a folder whose name has a space (a symlink to this checkout,
+    # so its venv's Python is that spaced path), the results in another: every job's command
+    # line must quote them (plugin 2.8 alone ran the bare Python path: exit 127)
+    view = workdir / "a clone view"
+    view.symlink_to(ROOT, target_is_directory=True)
+    results_dir = workdir / "my results"
+    config_file = write_config(workdir, N=[30], seeds=[1], figure_runs=[30])
+    command = [str(view / ".venv" / "bin" / "python"), "-m", "snakemake",
+               "--snakefile", str(view / "Snakefile"), "--directory", str(results_dir),
+               "--profile", str(view / "profiles" / "slurm"), "--configfile", str(config_file),
+               "--retries", "0", "results/test/runs/N30/seed1/run.complete"]
+    result = subprocess.run(command, cwd=view, capture_output=True, text=True, timeout=TIMEOUT_S)
+    assert result.returncode == 0, (result.stdout + result.stderr)[-4000:]
+    record = json.loads((results_dir / "results/test/runs/N30/seed1/run.json").read_text())
+    assert record["status"] == "complete" and record["scheduler"] == "slurm", record
+    assert slurm_job(record["job_id"])["JobState"] == "COMPLETED"
 
 
 def test_two_ranks_run_as_two_task_mpi_jobs(slurm_cluster, workdir):

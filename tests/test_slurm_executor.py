@@ -51,3 +51,23 @@ def test_the_profile_uses_this_executor():
     assert profile["executor"] == "slurm-bounded"
     assert profile["slurm-bounded-status-command"] == "squeue"
     assert profile["slurm-bounded-vanished-after"] > 0
+
+
+def test_jobs_run_their_rules_through_the_quoting_jobstep_executor():
+    # the plugin's own arguments for a job's inner snakemake, then the same naming this folder's
+    # jobstep twin (the real run from a folder with a space: tests/test_slurm.py)
+    from snakemake_executor_plugin_slurm_bounded import jobstep_args
+    assert jobstep_args("--executor slurm-jobstep --jobs 1") == \
+        "--executor slurm-bounded-jobstep --jobs 1"
+    assert jobstep_args("--executor slurm-jobstep --jobs 1 --slurm-jobstep-pass-command-as-script"
+                        ) == ("--executor slurm-bounded-jobstep --jobs 1 "
+                              "--slurm-bounded-jobstep-pass-command-as-script")
+
+
+def test_the_jobstep_twin_is_a_snakemake_executor_plugin():
+    # snakemake finds executors by module name; the twin must offer what the plugin offers
+    import snakemake_executor_plugin_slurm_bounded_jobstep as twin
+    import snakemake_executor_plugin_slurm_jobstep as plugin
+    assert issubclass(twin.Executor, plugin.Executor)
+    assert twin.ExecutorSettings is plugin.ExecutorSettings
+    assert twin.common_settings is plugin.common_settings

@@ -6,18 +6,28 @@ squeue, and a job leaves squeue MinJobAge seconds after it ended, or at once whe
 controller restarts without its saved state; snakemake then waits without end (issue 11).
 
 This executor (`executor: slurm-bounded`, settings `--slurm-bounded-*`, the plugin's own plus
-`vanished-after`) is the plugin unchanged except for one step after each status check: a job
+`vanished-after`) is the plugin unchanged except for two things. First, a step after each status check: a job
 the plugin still calls active but that squeue has not listed for `vanished_after` seconds is
 decided from its outputs, all present: success (it finished unseen); otherwise the job fails,
 naming its SLURM job id, its log and the reason. The rule then fails (and is resubmitted by
 `retries`; the driver resumes its checkpoint) instead of hanging.
 
+Second, each job's command line names this Python quoted, and the job runs its rules through
+the jobstep executor beside this one (`slurm-bounded-jobstep`), which quotes it too. The
+executor interface puts `sys.executable` there bare, so a project under a folder with a space
+in its name ran `/path/with space/.venv/bin/python` as two words in every job (exit 127, an
+empty log). Array jobs (`--slurm-bounded-array-jobs`) are refused: their tasks would be handed
+to the plugin's own jobstep executor under its option names.
+
 Found by snakemake because bootstrap.sh puts this folder on the venv's path (a .pth file).
 """
 import asyncio
 import os
+import shlex
 import time
 from dataclasses import dataclass, field
+
+from snakemake_interface_common.exceptions import WorkflowError
 
 from snakemake_executor_plugin_slurm import Executor as SlurmExecutor
 from snakemake_executor_plugin_slurm import ExecutorSettings as SlurmExecutorSettings
@@ -79,6 +89,12 @@ def _listed(job_id: str, listed: set) -> bool:
     return job_id in listed or job_id.split("_", 1)[0] in listed
 
 
+def jobstep_args(plugin_args: str) -> str:
+    """The plugin's arguments for a job's inner snakemake, naming the jobstep executor of this
+    folder (and its option prefix) instead of the plugin's."""
+    return plugin_args.replace("slurm-jobstep", "slurm-bounded-jobstep")
+
+
 def _outputs_present(job) -> bool:
     outputs = [str(f) for f in job.output]
     return bool(outputs) and all(os.path.exists(f) for f in outputs)
@@ -88,6 +104,17 @@ class Executor(SlurmExecutor):
     def __post_init__(self, *args, **kwargs):
         super().__post_init__(*args, **kwargs)
         self.vanished = VanishedJobs(self.workflow.executor_settings.vanished_after)
+        if self.array_jobs:
+            raise WorkflowError(
+                "executor slurm-bounded: --slurm-bounded-array-jobs is not supported (allowed: "
+                "unset); the profile groups short runs into one job instead (group-components)")
+
+    def get_python_executable(self):
+        # the only word of the job's command line that the interface does not quote
+        return shlex.quote(super().get_python_executable())
+
+    def additional_general_args(self):
+        return jobstep_args(super().additional_general_args())
 
     async def check_active_jobs(self, active_jobs):
         still_active = [j async for j in super().check_active_jobs(active_jobs)]
