@@ -16,6 +16,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 from analysis.models.theory import collision_frequency, gamma0, haff_energy
 from driver.run import FRAME_COLUMNS, TIMESERIES_COLUMNS, CoolingRun, dump_name
 from driver.settings import RunSettings
+from physics.units import MASS
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -133,8 +134,10 @@ def test_dump_holds_real_velocities_readable_by_mdanalysis(short_run):
     import MDAnalysis as mda
     frames = read_table(short_run / "dumps" / "frames.csv")
     path = short_run / "dumps" / dump_name(4.0)
-    u = mda.Universe(str(path), format="LAMMPSDUMP", dt=1.0)
-    assert len(u.atoms) == 100
+    # the dump has no mass column: MDAnalysis guesses 1, which is this project's mass unit
+    with pytest.warns(UserWarning, match="Guessed all Masses to 1.0"):
+        u = mda.Universe(str(path), format="LAMMPSDUMP", dt=1.0)
+    assert len(u.atoms) == 100 and np.all(u.atoms.masses == MASS)
     v = u.atoms.velocities[:, :2].astype(float)
     # float32 in MDAnalysis: 1e-6 relative
     assert_allclose(0.5 * np.sum(v * v) / 100, frames["E"][-1], rtol=1e-5)
