@@ -131,10 +131,12 @@ class FrameTable:
         self._mode_k, groups = unstable_shear_modes(self._phi, self._alpha,
                                                     rows[0]["box_length"])
         last = len(rows) - 1
-        keep_from = self._keep_from_tau
+
+        def is_late(tau):
+            return self._keep_from_tau is not None and tau >= self._keep_from_tau
 
         def keep(index, row):
-            return index == last or (keep_from is not None and row["tau"] >= keep_from)
+            return index == last or is_late(row["tau"])
 
         def measure(frame):
             power = (transverse_mode_power(frame, groups)
@@ -150,8 +152,8 @@ class FrameTable:
         self._measures = list(result.results.table["measure"])
         kept = result.results.kept
         self._last = kept[last]
-        self._kept = [kept[i] for i in sorted(kept)
-                      if keep_from is not None and kept[i].tau >= keep_from]
+        # the last dump is kept for last_frame; it is a late frame only if it is late itself
+        self._kept = [kept[i] for i in sorted(kept) if is_late(kept[i].tau)]
         self._computed = True
         return self
 
