@@ -65,10 +65,10 @@ def workdir():
     shutil.rmtree(path, ignore_errors=True)
 
 
-def snakemake(workdir, *args, profile="slurm"):
+def snakemake(workdir, *args, profile="slurm", timeout=TIMEOUT_S):
     command = [SNAKEMAKE, "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir),
                "--profile", str(ROOT / "profiles" / profile), *args]
-    return subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=TIMEOUT_S)
+    return subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
 
 
 def write_config(workdir, **changes) -> Path:
@@ -207,8 +207,10 @@ def test_a_run_at_its_time_limit_checkpoints_and_the_rerun_completes(slurm_clust
     record = json.loads((run / "run.json").read_text())
     assert record["status"] == "interrupted" and record["signal"] == "SIGTERM", record
     assert record["tau_reached"] < 1500
+    # the rest of the run: ~5.5 min on an idle machine, ~9 min on a slower one or under load,
+    # so the bound is the job's own 30 min limit (plus the plugin's polls), not TIMEOUT_S
     done = snakemake(workdir, marker, "--configfile", str(config_file), "--retries", "0",
-                     "--default-resources", *with_runtime(30))
+                     "--default-resources", *with_runtime(30), timeout=30 * 60 + 300)
     assert done.returncode == 0, done.stderr[-4000:]
     assert json.loads((run / "run.json").read_text())["status"] == "complete"
 
