@@ -254,6 +254,8 @@ def test_the_large_scenes_plan_gz_runs_on_their_ranks(tmp_path, name, N, ranks, 
 
 # ---------------------------------------------------------------- end to end
 
+# slow: a whole pipeline run (snakemake, simulations, analyses, figures); CI runs it
+@pytest.mark.slow
 def test_test_config_end_to_end_then_nothing_to_do_and_resume(tmp_path):
     """simulate -> analyse -> figures -> summary on config/test.yaml (~1-5 min on 2 cores)."""
     profile = ["--profile", str(ROOT / "profiles" / "local")]
@@ -463,6 +465,8 @@ def test_N_auto_plans_the_theory_sizes(tmp_path):
         assert f"results/test/runs/N{N}/seed1/run.complete" in out
 
 
+# slow: a whole pipeline run (snakemake, simulations, analyses, figures); CI runs it
+@pytest.mark.slow
 def test_two_scenes_end_to_end(tmp_path):
     """config/test_scenes.yaml over config/test.yaml: a listed N at α 0.85 and N: auto at α 0.5
     with its own accuracy; the scenes layout, one summary.json with the scenes contract, the
@@ -535,6 +539,8 @@ def test_one_scene_and_scenes_plan_the_same_rules_in_one_layout(tmp_path):
     assert "--scene 0.4 0.85" in two_out
 
 
+# slow: a whole pipeline run (snakemake, simulations, analyses, figures); CI runs it
+@pytest.mark.slow
 def test_one_scene_summary_has_the_scenes_contract(tmp_path):
     """config/test.yaml (the scalar form): summary.json's scenes and regime_agreement, one entry
     per N, beside the per-N runs of the one sweep."""

@@ -73,6 +73,8 @@ PHYSICS_EDIT = ("dtf = 0.5 * update->dt * force->ftm2v;",
 BROKEN_PHYSICS = ("dtf = 0.5 * update->dt * force->ftm2v;", "dtf = 50.0 * update->dt * force->ftm2v;")
 
 
+# slow: builds the plugin in a copy of the tree (one or two compiles); CI runs it
+@pytest.mark.slow
 def test_compile_error_is_shown_in_full_and_the_good_plugin_kept(tree):
     assert bootstrap(tree).returncode == 0
     record_file = tree / "build" / "plugin" / "fingerprint.json"
@@ -89,6 +91,8 @@ def test_compile_error_is_shown_in_full_and_the_good_plugin_kept(tree):
     assert (record_file.is_file() and record_file.read_bytes()) == record
 
 
+# slow: builds the plugin in a copy of the tree (one or two compiles); CI runs it
+@pytest.mark.slow
 def test_a_build_that_fails_its_check_is_not_installed(tree):
     assert bootstrap(tree).returncode == 0
     good, fp = sha256(plugin(tree)), fingerprint(tree)
@@ -100,6 +104,8 @@ def test_a_build_that_fails_its_check_is_not_installed(tree):
     assert sha256(plugin(tree)) == good and fingerprint(tree) == fp
 
 
+# slow: builds the plugin in a copy of the tree (one or two compiles); CI runs it
+@pytest.mark.slow
 def test_a_failed_build_through_snakemake_keeps_the_plugin(tree):
     assert bootstrap(tree).returncode == 0
     good = sha256(plugin(tree))
@@ -116,6 +122,8 @@ def test_a_failed_build_through_snakemake_keeps_the_plugin(tree):
     assert plugin(tree).is_file() and sha256(plugin(tree)) == good
 
 
+# slow: builds the plugin in a copy of the tree (one or two compiles); CI runs it
+@pytest.mark.slow
 def test_fingerprint_follows_the_physics_not_the_bytes(tree):
     assert bootstrap(tree).returncode == 0
     first_bytes, first = sha256(plugin(tree)), fingerprint(tree)
@@ -155,6 +163,8 @@ def test_recorded_fingerprint_of_a_run_made_before_fingerprints(tmp_path):
     assert recorded_fingerprint({}, so) is None
 
 
+# slow: builds the plugin in a copy of the tree (one or two compiles); CI runs it
+@pytest.mark.slow
 def test_comment_edit_reruns_nothing_and_a_physics_edit_redoes_the_runs(tree):
     """Through the pipeline: one tiny run, then a comment edit (nothing to do) and a physics
     edit (the run is redone from the start)."""

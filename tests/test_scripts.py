@@ -210,6 +210,8 @@ def start_small_pipeline(tmp_path):
     return first, command
 
 
+# slow: a whole pipeline run through main.sh, interrupted and resumed; CI runs it
+@pytest.mark.slow
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
 def test_an_interrupted_pipeline_says_so_and_resumes_with_the_same_command(tmp_path, signum):
     # before: snakemake let the simulation run on (SIGTERM) and ended "At least one job did
@@ -229,6 +231,8 @@ def test_an_interrupted_pipeline_says_so_and_resumes_with_the_same_command(tmp_p
     assert record["status"] == "complete"
 
 
+# slow: a whole pipeline run through main.sh, interrupted and resumed; CI runs it
+@pytest.mark.slow
 def test_the_pipeline_resumes_with_the_same_command_after_kill_9(tmp_path):
     """README: a killed pipeline resumes with the same command. kill -9 of snakemake (the pid
     main.sh records) while a simulation runs; the same command then removes the lock, waits for the
