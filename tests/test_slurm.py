@@ -208,9 +208,11 @@ def test_a_run_at_its_time_limit_checkpoints_and_the_rerun_completes(slurm_clust
     assert record["status"] == "interrupted" and record["signal"] == "SIGTERM", record
     assert record["tau_reached"] < 1500
     # the rest of the run: ~5.5 min on an idle machine, ~9 min on a slower one or under load,
-    # so the bound is the job's own 30 min limit (plus the plugin's polls), not TIMEOUT_S
+    # so the bound is the job's own limit (plus 5 min for the plugin's polls), not TIMEOUT_S
+    rerun_minutes = 30
     done = snakemake(workdir, marker, "--configfile", str(config_file), "--retries", "0",
-                     "--default-resources", *with_runtime(30), timeout=30 * 60 + 300)
+                     "--default-resources", *with_runtime(rerun_minutes),
+                     timeout=rerun_minutes * 60 + 300)
     assert done.returncode == 0, done.stderr[-4000:]
     assert json.loads((run / "run.json").read_text())["status"] == "complete"
 

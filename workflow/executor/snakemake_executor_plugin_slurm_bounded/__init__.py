@@ -6,10 +6,10 @@ squeue, and a job leaves squeue MinJobAge seconds after it ended, or at once whe
 controller restarts without its saved state; snakemake then waits without end (issue 11).
 
 This executor (`executor: slurm-bounded`, settings `--slurm-bounded-*`, the plugin's own plus
-`vanished-after`) is the plugin unchanged except for two things. First, a step after each status check: a job
-the plugin still calls active but that squeue has not listed for `vanished_after` seconds is
-decided from its outputs, all present: success (it finished unseen); otherwise the job fails,
-naming its SLURM job id, its log and the reason. The rule then fails (and is resubmitted by
+`vanished-after`) is the plugin unchanged except for two things. First, a step after each
+status check: a job the plugin still calls active but that squeue has not listed for
+`vanished_after` seconds is decided from its outputs, all present: success (it finished
+unseen); otherwise the job fails, naming its SLURM job id, its log and the reason. The rule then fails (and is resubmitted by
 `retries`; the driver resumes its checkpoint) instead of hanging.
 
 Second, each job's command line names this Python quoted, and the job runs its rules through
