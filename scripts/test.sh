@@ -14,7 +14,7 @@ absolute() {   # a caller-relative path as an absolute one (absolute paths uncha
 }
 # options whose value is a path, and options whose value is not (an expression, a name)
 PATH_OPTIONS=" --rootdir -c --config-file --confcutdir --basetemp --ignore --ignore-glob --deselect --junitxml --junit-xml --log-file --cov-report --html "
-VALUE_OPTIONS=" -k -m -p -o --override-ini -W --pythonwarnings -r --tb --maxfail --durations --log-level --log-cli-level --log-format --import-mode --capture --color --cov "
+VALUE_OPTIONS=" -k -m -p -o --override-ini -W --pythonwarnings -r --tb --maxfail --durations --log-level --log-cli-level --log-format --import-mode --capture --color --cov -n --numprocesses --dist --maxprocesses "
 args=()
 previous=""
 for arg in "$@"; do

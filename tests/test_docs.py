@@ -149,11 +149,18 @@ def test_scripts_and_files_in_commands_exist(guide, line):
 @pytest.mark.parametrize("line", sorted({line for _, line in SHOWN
                                          if line.startswith("bash scripts/main.sh")}))
 def test_main_job_options_are_snakemake_options(line):
+    text = snakemake_help()
+    for option in re.findall(r"(?<![\w-])(--[a-zA-Z][\w-]*|-n)(?![\w-])", line):
+        assert re.search(rf"(?<![\w-]){re.escape(option)}(?![\w-])", text), option
+
+
+@lru_cache(maxsize=None)
+def snakemake_help() -> str:
+    """`snakemake --help`, asked once (2 s a call) for every main.sh line of the docs."""
     result = subprocess.run([str(ROOT / ".venv" / "bin" / "snakemake"), "--help"], cwd=ROOT,
                             capture_output=True, text=True, timeout=120)
-    assert result.returncode == 0
-    for option in re.findall(r"(?<![\w-])(--[a-zA-Z][\w-]*|-n)(?![\w-])", line):
-        assert re.search(rf"(?<![\w-]){re.escape(option)}(?![\w-])", result.stdout), option
+    assert result.returncode == 0, result.stderr
+    return result.stdout
 
 
 # ---------------------------------------------------------------- generated blocks (render_docs)

@@ -21,16 +21,49 @@ def run_dir(tmp_path_factory):
     return write_theory_run(tmp_path_factory.mktemp("figures_run"))
 
 
-def test_cli_writes_every_figure(run_dir, tmp_path):
-    run_figures.main([str(run_dir), "--out", str(tmp_path / "figs")])
+@pytest.fixture(scope="module")
+def hydro(run_dir, tmp_path_factory):
+    """The run's hydrodynamics product, as the pipeline gives it to the figures (--hydro):
+    solved once for the module (each solve of this scene takes seconds)."""
+    from analysis.stages import hydro_product
+
+    settings = reading.read_settings(run_dir)
+    tau = round(float(reading.read_frames(run_dir)[-1].tau), 6)
+    folder = tmp_path_factory.mktemp("figures_hydro") / "hydro"
+    hydro_product.write_product(int(settings["N"]), float(settings["phi"]),
+                                float(settings["alpha"]), tau, folder)
+    return folder
+
+
+def stored_histories(run_dir, hydro):
+    """{closure: HydroHistory} of the module's product, what a solve of the run's scene gives."""
+    from analysis.models import hydrodynamics
+
+    settings = reading.read_settings(run_dir)
+    return {closure: run_figures.stored_history(hydro, int(settings["N"]), settings["phi"],
+                                                settings["alpha"], closure)
+            for closure in hydrodynamics.CLOSURES}
+
+
+@pytest.fixture(scope="module")
+def cli_figures(run_dir, hydro, tmp_path_factory):
+    """The figures as the pipeline's command writes them (no SOURCE_DATE_EPOCH: no PDF date)."""
+    out = tmp_path_factory.mktemp("cli_figures") / "figs"
+    with pytest.MonkeyPatch.context() as patch:
+        patch.delenv("SOURCE_DATE_EPOCH", raising=False)
+        run_figures.main([str(run_dir), "--hydro", str(hydro), "--out", str(out)])
+    return out
+
+
+def test_cli_writes_every_figure(cli_figures):
     for name in EXPECTED:
         for suffix in (".png", ".pdf"):
-            path = tmp_path / "figs" / f"{name}{suffix}"
+            path = cli_figures / f"{name}{suffix}"
             assert path.is_file() and path.stat().st_size > 1000, path
 
 
-def test_axes_are_labelled_with_units(run_dir):
-    figures = run_figures.make_run_figures(run_dir)
+def test_axes_are_labelled_with_units(run_dir, hydro):
+    figures = run_figures.make_run_figures(run_dir, hydro)
     assert set(figures) == set(EXPECTED)
     for name, fig in figures.items():
         ax = fig.axes[0]
@@ -67,17 +100,17 @@ def test_short_run_still_gets_figures(synthetic_run, capsys):
             plt.close(fig)
 
 
-def test_two_renders_give_identical_files(run_dir, tmp_path, monkeypatch):
+def test_two_renders_give_identical_files(run_dir, hydro, cli_figures, tmp_path, monkeypatch):
     # the PDFs carry no creation date (matplotlib writes the current time unless told not to),
-    # so drawing the same run twice gives the same bytes, PNG and PDF
+    # so drawing the same run twice (here: the command's render, then one in this process)
+    # gives the same bytes, PNG and PDF
     monkeypatch.delenv("SOURCE_DATE_EPOCH", raising=False)
-    first = run_figures.write_run_figures(run_dir, tmp_path / "a")
-    second = run_figures.write_run_figures(run_dir, tmp_path / "b")
-    assert [p.name for p in first] == [p.name for p in second]
-    assert any(p.suffix == ".pdf" for p in first)
-    for a, b in zip(first, second):
-        assert a.read_bytes() == b.read_bytes(), a.name
-    assert b"CreationDate" not in first[1].read_bytes()  # first[1]: fig3_snapshot.pdf
+    second = run_figures.write_run_figures(run_dir, tmp_path / "b", hydro)
+    assert sorted(p.name for p in cli_figures.iterdir()) == sorted(p.name for p in second)
+    assert any(p.suffix == ".pdf" for p in second)
+    for b in second:
+        assert (cli_figures / b.name).read_bytes() == b.read_bytes(), b.name
+    assert b"CreationDate" not in (cli_figures / "fig3_snapshot.pdf").read_bytes()
 
 
 def test_source_date_epoch_sets_the_pdf_date(tmp_path, monkeypatch):
@@ -91,8 +124,8 @@ def test_source_date_epoch_sets_the_pdf_date(tmp_path, monkeypatch):
     assert b"D:20231114221320" in pdf.read_bytes()
 
 
-def test_fit_curves_are_labelled_in_figure_7(run_dir):
-    figures = run_figures.make_run_figures(run_dir)
+def test_fit_curves_are_labelled_in_figure_7(run_dir, hydro):
+    figures = run_figures.make_run_figures(run_dir, hydro)
     labels = [line.get_label() for line in figures["fig7_density_temperature"].axes[0].lines]
     assert sum(label.startswith("fit") for label in labels) == 2, labels  # δñ and δT̃
     growth = figures["shear_growth"].axes[0]
@@ -101,10 +134,10 @@ def test_fit_curves_are_labelled_in_figure_7(run_dir):
         plt.close(fig)
 
 
-def test_snapshot_has_an_arrow_key(run_dir):
+def test_snapshot_has_an_arrow_key(run_dir, hydro):
     from matplotlib.quiver import QuiverKey
 
-    fig = run_figures.make_run_figures(run_dir)["fig3_snapshot"]
+    fig = run_figures.make_run_figures(run_dir, hydro)["fig3_snapshot"]
     keys = [a for a in fig.axes[0].get_children() if isinstance(a, QuiverKey)]
     assert len(keys) == 1 and keys[0].text.get_text().startswith("|ũ| = ")
     plt.close("all")
@@ -198,18 +231,20 @@ def _legend(fig):
     return [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
 
 
-def test_figures_4_5_7_draw_both_closures_of_the_hydrodynamics(run_dir, monkeypatch):
+def test_figures_4_5_7_draw_both_closures_of_the_hydrodynamics(run_dir, hydro, monkeypatch):
     # measured, zeroth-order theory and the 1D hydrodynamics with each stress closure, each
     # labelled in the legend in its own colour or line pattern; one solve per closure (cached),
-    # shared by the three figures, not one per figure
+    # shared by the three figures, not one per figure. Each solve is counted and answered with
+    # the module's stored solution of the same scene (the solver's own tests are
+    # test_hydrodynamics.py; a real solve here would cost seconds per closure).
     from analysis.models import hydrodynamics
 
     run_figures.hydro_history.cache_clear()
     solves = []
-    original = hydrodynamics.ShearHydrodynamics.run
+    solution = stored_histories(run_dir, hydro)
     monkeypatch.setattr(hydrodynamics.ShearHydrodynamics, "run",
                         lambda self, *a, **k: solves.append(self.scene.closure)
-                        or original(self, *a, **k))
+                        or solution[self.scene.closure])
     figures = run_figures.make_run_figures(run_dir)
     for name in HYDRO_FIGURES:
         legend = _legend(figures[name])
@@ -223,26 +258,21 @@ def test_figures_4_5_7_draw_both_closures_of_the_hydrodynamics(run_dir, monkeypa
         assert not patterns[NAVIER_STOKES_NAME] & patterns[RHEOLOGY_NAME], (name, patterns)
     run_figures.make_run_figures(run_dir)
     assert sorted(solves) == sorted(hydrodynamics.CLOSURES)
+    run_figures.hydro_history.cache_clear()     # no stored answer left for a later real solve
     plt.close("all")
 
 
-def test_figures_4_5_7_draw_the_stored_hydrodynamics_without_solving(run_dir, tmp_path,
+def test_figures_4_5_7_draw_the_stored_hydrodynamics_without_solving(run_dir, hydro,
                                                                       monkeypatch):
     # the pipeline's hydrodynamics product (analysis/stages/hydro_product.py) of the run's scene: both
     # closures drawn from it, no solve in the figures' process
-    from analysis.stages import hydro_product
     from analysis.models import hydrodynamics
-
-    settings = reading.read_settings(run_dir)
-    tau = round(float(reading.read_frames(run_dir)[-1].tau), 6)
-    hydro_product.write_product(int(settings["N"]), float(settings["phi"]),
-                                float(settings["alpha"]), tau, tmp_path / "hydro")
 
     def no_solve(self, *args, **kwargs):
         raise AssertionError("solved again")
 
     monkeypatch.setattr(hydrodynamics.ShearHydrodynamics, "run", no_solve)
-    figures = run_figures.make_run_figures(run_dir, hydro=tmp_path / "hydro")
+    figures = run_figures.make_run_figures(run_dir, hydro=hydro)
     for name in HYDRO_FIGURES:
         legend = _legend(figures[name])
         for closure_name in (NAVIER_STOKES_NAME, RHEOLOGY_NAME):
@@ -251,21 +281,23 @@ def test_figures_4_5_7_draw_the_stored_hydrodynamics_without_solving(run_dir, tm
 
 
 @pytest.mark.parametrize("failure", ["nan", "raise"])
-def test_a_closure_without_a_finite_solution_has_no_curve(run_dir, monkeypatch, capsys, failure):
+def test_a_closure_without_a_finite_solution_has_no_curve(run_dir, hydro, monkeypatch, capsys,
+                                                          failure):
     # the rheology's solve fails or is not finite: figs 4, 5, 7 keep the Navier–Stokes curve,
-    # draw no rheology curve and no legend entry for it, and say why on stderr
+    # draw no rheology curve and no legend entry for it, and say why on stderr (the solves
+    # answered with the module's stored solution of the same scene)
     import dataclasses
 
     from analysis.models import hydrodynamics
 
-    original = run_figures.hydro_history
+    solution = stored_histories(run_dir, hydro)
 
     def solve(N, phi, alpha, tau_end, closure=hydrodynamics.NAVIER_STOKES):
         if closure == hydrodynamics.NAVIER_STOKES:
-            return original(N, phi, alpha, tau_end, closure)
+            return solution[closure]
         if failure == "raise":
             raise FloatingPointError("the 1D solution left the finite numbers")
-        history = original(N, phi, alpha, tau_end)
+        history = solution[hydrodynamics.NAVIER_STOKES]
         return dataclasses.replace(history, ln_T=np.full_like(history.ln_T, np.nan),
                                    scene=dataclasses.replace(history.scene, closure=closure))
 
@@ -314,10 +346,10 @@ def test_the_text_check_finds_two_texts_on_one_spot():
     plt.close(fig)
 
 
-def test_per_run_figures_have_no_overlapping_text_and_name_their_run(run_dir):
+def test_per_run_figures_have_no_overlapping_text_and_name_their_run(run_dir, hydro):
     # figs 4, 5 and haff said neither N nor the seed; legends sat on the data
     settings = reading.read_settings(run_dir)
-    for name, fig in run_figures.make_run_figures(run_dir).items():
+    for name, fig in run_figures.make_run_figures(run_dir, hydro).items():
         if fig is None:
             continue
         assert text_overlaps(fig) == [], name

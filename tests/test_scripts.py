@@ -109,8 +109,11 @@ def test_main_sh_names_a_missing_configfile(tmp_path):
 
 
 def test_test_sh_takes_test_paths_from_the_callers_directory(tmp_path):
+    # -n 0: one process (xdist would start a worker per core for a few tests). A folder "0"
+    # in the second call's directory: test.sh must pass the value of -n as it is, not as a path
+    (tmp_path / "0").mkdir()
     result = subprocess.run(
-        ["bash", str(ROOT / "scripts" / "test.sh"), "test_settings.py", "-q", "-k",
+        ["bash", str(ROOT / "scripts" / "test.sh"), "test_settings.py", "-q", "-n", "0", "-k",
          "test_defaults_are_valid or test_settings", "--junitxml", str(tmp_path / "out.xml")],
         cwd=ROOT / "tests", capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]
@@ -119,7 +122,7 @@ def test_test_sh_takes_test_paths_from_the_callers_directory(tmp_path):
     # and a relative --junitxml is the caller's
     relative = subprocess.run(
         ["bash", str(ROOT / "scripts" / "test.sh"),
-         os.path.relpath(ROOT / "tests" / "test_settings.py", tmp_path), "-q", "-x",
+         os.path.relpath(ROOT / "tests" / "test_settings.py", tmp_path), "-q", "-x", "-n", "0",
          "--junitxml", "report.xml"],
         cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert relative.returncode == 0, relative.stdout[-2000:]   # 4: pytest found no such file

@@ -101,9 +101,11 @@ def test_one_seed_reports_its_own_sem(tmp_path):
 
 
 def test_summary_has_every_key_and_settings(tmp_path):
+    # --no-hydro: the 1D solves (seconds per N) and their keys are the tests of
+    # "<key>_hydro" below and test_hydro_product.py
     out = tmp_path / "summary.json"
     sw.main(["--runs", *map(str, planted_sweep(tmp_path, Ns=(100, 200), seeds=(1, 2))),
-             "--out", str(out)])
+             "--no-hydro", "--out", str(out)])
     summary = json.loads(out.read_text())
     assert set(summary) == {"runs", "sweep", "scenes", "regime_agreement"}
     assert [r["N"] for r in summary["runs"]] == [100, 200]

@@ -24,11 +24,24 @@ def test_save_figure_writes_png_and_pdf(tmp_path):
     assert 0.7 * 2 * PNG_DPI < width <= 2 * PNG_DPI + 10
 
 
-def test_cli_writes_both_figures(tmp_path):
-    tf.main(["--out", str(tmp_path), "--phi", str(PHI), "--alpha", str(ALPHA), "--N", str(N)])
+def draw_with_the_command(out):
+    """The theory figures as the pipeline's command writes them (no SOURCE_DATE_EPOCH: no PDF
+    date)."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.delenv("SOURCE_DATE_EPOCH", raising=False)
+        tf.main(["--out", str(out), "--phi", str(PHI), "--alpha", str(ALPHA), "--N", str(N)])
+    return out
+
+
+@pytest.fixture(scope="module")
+def cli_figures(tmp_path_factory):
+    return draw_with_the_command(tmp_path_factory.mktemp("theory_figures"))
+
+
+def test_cli_writes_both_figures(cli_figures):
     for stem in ("fig1_dispersion", "fig2_landau"):
         for suffix in (".png", ".pdf"):
-            path = tmp_path / f"{stem}{suffix}"
+            path = cli_figures / f"{stem}{suffix}"
             assert path.is_file() and path.stat().st_size > 1000, path
 
 
@@ -85,16 +98,14 @@ def test_cli_rejects_bad_alpha(tmp_path):
         tf.main(["--out", str(tmp_path), "--alpha", "1.5"])
 
 
-def test_two_renders_give_identical_files(tmp_path, monkeypatch):
-    # no creation date in the PDFs: the same theory figures twice are the same bytes
-    monkeypatch.delenv("SOURCE_DATE_EPOCH", raising=False)
-    for name in ("a", "b"):
-        tf.main(["--out", str(tmp_path / name), "--phi", str(PHI), "--alpha", str(ALPHA),
-                 "--N", str(N)])
+def test_two_renders_give_identical_files(cli_figures, tmp_path):
+    # no creation date in the PDFs: the same theory figures twice (the module's render and one
+    # more) are the same bytes
+    second = draw_with_the_command(tmp_path / "b")
     for stem in ("fig1_dispersion", "fig2_landau"):
         for suffix in (".png", ".pdf"):
-            first = (tmp_path / "a" / f"{stem}{suffix}").read_bytes()
-            assert first == (tmp_path / "b" / f"{stem}{suffix}").read_bytes(), stem + suffix
+            first = (cli_figures / f"{stem}{suffix}").read_bytes()
+            assert first == (second / f"{stem}{suffix}").read_bytes(), stem + suffix
 
 
 def test_figures_1_and_2_have_no_overlapping_text():
