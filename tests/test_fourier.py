@@ -202,3 +202,23 @@ def test_bad_inputs_are_refused():
         line_fft(16, 1, "cuda")
     with pytest.raises(ValueError, match=r"shape \(4, 16\)"):   # no silent broadcasting
         LineFFT(16, 4).apply(np.zeros(16), np.ones(9))
+
+
+def test_pyfftw_is_imported_by_the_first_planned_transform_only():
+    # a process that imports the figures or the sweep merge but never transforms does not pay
+    # pyfftw's import (it loads scipy.fftpack); the first planned transform imports it
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    probe = ("import sys\n"
+             "import analysis.present.figures.sweep_figures, analysis.stages.sweep\n"
+             "from analysis.measure import fourier\n"
+             "print('pyfftw' in sys.modules)\n"
+             "fourier.line_fft(16, 2, 'pyfftw')\n"
+             "print('pyfftw' in sys.modules)\n")
+    root = Path(__file__).resolve().parent.parent
+    out = subprocess.run([sys.executable, "-c", probe], cwd=root, capture_output=True,
+                         text=True, timeout=120, check=True).stdout.split()
+    assert out == ["False", "True"], out
+    assert fourier.DEFAULT_BACKEND == "pyfftw"      # pinned in requirements.lock

@@ -235,6 +235,15 @@ def test_default_job_plans_the_grid_and_reuses_the_sweeps_runs(snakemake_workdir
     assert counts["stiff_limit_summary"] == 1
     assert f" --runs results/default/runs/N{stiff['N']}/seed1 " in out   # the product's runs
     assert "--stiff-limit results/default/stiff_limit/summary.json" in out   # the sweep merges
+    # the stage's own analyses leave out the measured viscosity (no OBSERVABLE of the fit), the
+    # sweep's keep it
+    analyses = [line for line in out.splitlines() if "-m analysis.stages.analyse " in line]
+    stage = [line for line in analyses if "/stiff_limit/" in line]
+    assert len(stage) == counts["analyse_stiff_limit"] and len(analyses) == len(stage) + len(
+        config["N"]) * len(config["seeds"])
+    assert all("--viscosity-window-tau 0" in line for line in stage), stage
+    assert not any("--viscosity-window-tau" in line for line in analyses if line not in stage)
+    assert "viscosity" not in " ".join(sl.OBSERVABLES)
 
 
 def test_a_grid_kappa_the_driver_refuses_is_refused_at_plan_time(snakemake_workdir):

@@ -23,21 +23,31 @@ FFTW wisdom (``_planned``).
 
 from __future__ import annotations
 
+import importlib
+import importlib.util
+
 import numpy as np
 
 from physics.contracts import positions_in_box, requires_compute
 
-try:  # pyfftw is pinned in requirements.lock; numpy.fft is the fallback if it is missing
-    import pyfftw
-    import pyfftw.builders
-except ImportError:  # pragma: no cover - exercised only without pyfftw
-    pyfftw = None
+# pyfftw is pinned in requirements.lock; numpy.fft is the fallback if it is missing. It is
+# imported at the first planned transform, not with this module: its import loads
+# scipy.fftpack (0.3-0.6 s here), which the figure and merge jobs that import this module's
+# users but never transform would pay in every process.
+HAS_PYFFTW = importlib.util.find_spec("pyfftw") is not None
+
+
+def _pyfftw():
+    """The pyfftw module with its builders (imported once, on first use)."""
+    importlib.import_module("pyfftw.builders")
+    return importlib.import_module("pyfftw")
+
 
 BACKENDS = ("pyfftw", "numpy")
 # Planned pyfftw is faster than numpy.fft on every (n, n, 2) grid of benchmarks/bench_fft.py and
 # for every (4, M) line of benchmarks/bench_hydro_fft.py (docs/performance.md §7); S(k) is the
 # exception (structure.S_K_BACKEND).
-DEFAULT_BACKEND = "pyfftw" if pyfftw is not None else "numpy"
+DEFAULT_BACKEND = "pyfftw" if HAS_PYFFTW else "numpy"
 PLANNER_EFFORT = "FFTW_MEASURE"
 FFT_THREADS = 1           # the analysis runs many small frames; threads would only add overhead
 
@@ -204,7 +214,7 @@ def check_backend(backend) -> str:
     backend = DEFAULT_BACKEND if backend is None else backend
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    if backend == "pyfftw" and pyfftw is None:
+    if backend == "pyfftw" and not HAS_PYFFTW:
         raise ValueError("backend 'pyfftw' requested but pyfftw is not importable; use 'numpy'")
     return backend
 
@@ -247,6 +257,7 @@ def _cached(cls, *shape_and_backend):
 def _planned(plan, *args):
     """plan(*args) with the process's FFTW wisdom imported before and exported after."""
     global _wisdom
+    pyfftw = _pyfftw()
     if _wisdom is not None:
         pyfftw.import_wisdom(_wisdom)
     result = plan(*args)
@@ -256,6 +267,7 @@ def _planned(plan, *args):
 
 def _plan_rfft2(n, n_components):
     """An aligned rfftn over axes (1, 2): (input buffer, the builder's FFTW object)."""
+    pyfftw = _pyfftw()
     buffer = pyfftw.empty_aligned((n_components, n, n), dtype="float64")
     plan = pyfftw.builders.rfftn(buffer, axes=(1, 2), planner_effort=PLANNER_EFFORT,
                                  threads=FFT_THREADS, avoid_copy=True)
@@ -265,6 +277,7 @@ def _plan_rfft2(n, n_components):
 def _plan_line(M, n_fields):
     """(forward r2c, backward c2r) FFTW objects over the last axis of aligned (n_fields, M);
     the forward's output is the backward's input (the multiplier is applied in place)."""
+    pyfftw = _pyfftw()
     spectrum = pyfftw.empty_aligned((n_fields, M // 2 + 1), dtype="complex128")
     forward = pyfftw.FFTW(pyfftw.empty_aligned((n_fields, M), dtype="float64"), spectrum,
                           axes=(-1,), direction="FFTW_FORWARD", flags=(PLANNER_EFFORT,),

@@ -1,6 +1,7 @@
 # The stiff-limit stage (config stiff_limit, on by default): the sweep's reference N rerun over a
 # kappa ladder (and optionally an n_c ladder at one kappa) at the sweep's phi, alpha, calibration,
-# tau_end and dumps, over seeds; each run analysed by the sweep's own analysis; rule
+# tau_end and dumps, over seeds; each run analysed by the sweep's own analysis, less the
+# measured viscosity, which the stage does not fit (stiff_limit_analysis_options); rule
 # stiff_limit_summary reads their analysis.json and writes stiff_limit/summary.json, which the
 # sweep rule copies into summary.json "stiff_limit" (analysis/stages/stiff_limit.py: the
 # fit X0 + a kappa (+ b/n_c), the production setting's distance from X0, verdicts). A grid point
@@ -36,7 +37,8 @@ use rule analyse as analyse_stiff_limit with:
     input:
         marker=f"{RESULTS}/stiff_limit/N{{N}}/kappa{{kappa}}_nc{{nc}}/seed{{seed}}/run.complete",
         code=ANALYSIS_CODE,
-        settings=settings_record("analysis", {"options": analysis_options()}),
+        settings=settings_record("stiff_limit_analysis",
+                                 {"options": stiff_limit_analysis_options()}),
         repair=repair_of(f"{RESULTS}/stiff_limit/N{{N}}/kappa{{kappa}}_nc{{nc}}/seed{{seed}}/"
                          "analysis.json"),
     output:
@@ -45,7 +47,7 @@ use rule analyse as analyse_stiff_limit with:
         f"{RESULTS}/logs/analyse/stiff_limit_N{{N}}_kappa{{kappa}}_nc{{nc}}_seed{{seed}}.log",
     params:
         run=lambda wc: stiff_limit_folder(wc.N, wc.kappa, wc.nc, wc.seed),
-        options=analysis_options(),
+        options=stiff_limit_analysis_options(),
 
 
 localrules:

@@ -47,6 +47,14 @@ def stiff_limit_runs():
             for s in stiff_limit_seeds()]
 
 
+def stiff_limit_analysis_options():
+    """Options of the stage's own analyses: the sweep's, without the measured viscosity. The
+    stage fits only the sweep's observables (analysis/stages/stiff_limit.py OBSERVABLES), none
+    of which is the viscosity, whose LAMMPS re-simulations after each late dump cost about a
+    quarter of each of those jobs (docs/performance.md §6b)."""
+    return f"{analysis_options()} --viscosity-window-tau 0".strip()
+
+
 def stiff_limit_analyses():
     return [f"{d}/analysis.json" for d in stiff_limit_runs()]
 
