@@ -110,10 +110,13 @@ def test_closing_note_names_the_scene_when_there_are_several():
 
 
 def test_closing_note_names_main_sh_as_it_can_be_typed_there(tmp_path, monkeypatch):
-    # from another directory `bash scripts/main.sh` named a file that is not there
-    root = Path(report_pages.__file__).resolve().parents[1]
+    # from another directory `bash scripts/main.sh` named a file that is not there; and once
+    # the module moved into analysis/present/ the note named analysis/scripts/main.sh (the
+    # root is the tests' parent here, not a path worked out as the module does)
+    root = Path(__file__).resolve().parent.parent
     monkeypatch.chdir(tmp_path)
     assert f"bash {root / 'scripts' / 'main.sh'} --report" in report_pages.closing_note("r")
+    assert (root / "scripts" / "main.sh").is_file()
     monkeypatch.chdir(root)
     assert "bash scripts/main.sh --report r/report.html" in report_pages.closing_note("r")
 
@@ -161,3 +164,4 @@ def test_summary_page_has_the_rates_the_stiff_limit_and_flags_an_unresolved_t_e(
     assert "The stiff limit (N = 400)" in page
     assert "<td>0.1 ± 0.04</td><td>+5.00 ± 2.00 %</td><td>beyond</td>" in page
     assert "stiff limit" not in report_pages.summary_html(SUMMARY).lower()
+

@@ -301,7 +301,7 @@ def stiff_limit_line(stiff, results) -> str:
 def main_sh_as_typed() -> str:
     """scripts/main.sh as the user types it here: relative in the project root, else the full
     path (the pipeline runs in the caller's directory, which need not hold scripts/)."""
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]      # analysis/present/ -> the project root
     return "scripts/main.sh" if Path.cwd().resolve() == root else str(root / "scripts" / "main.sh")
 
 
