@@ -164,4 +164,3 @@ def test_summary_page_has_the_rates_the_stiff_limit_and_flags_an_unresolved_t_e(
     assert "The stiff limit (N = 400)" in page
     assert "<td>0.1 ± 0.04</td><td>+5.00 ± 2.00 %</td><td>beyond</td>" in page
     assert "stiff limit" not in report_pages.summary_html(SUMMARY).lower()
-

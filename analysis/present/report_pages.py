@@ -19,6 +19,7 @@ from pathlib import Path
 from analysis.present.report import (IMPLAUSIBLE_RULE, format_mean_sem, format_number, format_sem,
                                      implausible_tail_origin)
 from analysis.fitting.fits import relative_distance
+from driver.plugin import PROJECT_ROOT
 
 SUMMARY_COLUMNS = (
     ("shear_amplitude_over_v0", "A/v̄0"), ("E_over_T", "E/T̄"), ("B", "B"),
@@ -301,8 +302,9 @@ def stiff_limit_line(stiff, results) -> str:
 def main_sh_as_typed() -> str:
     """scripts/main.sh as the user types it here: relative in the project root, else the full
     path (the pipeline runs in the caller's directory, which need not hold scripts/)."""
-    root = Path(__file__).resolve().parents[2]      # analysis/present/ -> the project root
-    return "scripts/main.sh" if Path.cwd().resolve() == root else str(root / "scripts" / "main.sh")
+    if Path.cwd().resolve() == PROJECT_ROOT:
+        return "scripts/main.sh"
+    return str(PROJECT_ROOT / "scripts" / "main.sh")
 
 
 def main(argv=None):
