@@ -71,3 +71,25 @@ def test_growth_fit_at_its_bound_is_no_measurement():
     gamma0, D = growth_fits.fit_dispersion_line([0.2, 0.3, 0.4], [0.055, rate.value, 0.015],
                                          [0.01, rate.sem, 0.01])
     npt.assert_allclose(0.055 - 0.015, D.value * (0.4**2 - 0.2**2), rtol=1e-12)
+
+
+def test_profiled_log_beta_matches_a_least_squares_per_grid_point():
+    # the grid search of the free fit solves every z of its grid at once; scipy's bounded least
+    # squares, one z at a time, is the independent reference. scipy stops within ~1e-7 of the
+    # minimum in ln β (measured: 5e-8 at most here), where the cost is flat to second order:
+    # ln β within 1e-6, the cost within 1e-12 relative (measured: 4e-16)
+    from scipy.optimize import least_squares
+
+    rng = np.random.default_rng(7)
+    tau = np.array([0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0])
+    power = (1.0 + 0.3 * growth_fits.growth_from_noise(tau, 0.04)) \
+        * np.exp(rng.normal(scale=0.1, size=tau.size))
+    y, w = np.log(power), np.full(tau.size, 10.0)
+    grid = np.linspace(-0.3, 0.3, 41)
+    log_beta, cost = growth_fits._profile_log_beta(tau, y, w, grid)
+    for z, b, c in zip(grid, log_beta, cost):
+        g = growth_fits.growth_from_noise(tau, z)
+        ref = least_squares(lambda p: w * (y - np.log1p(np.exp(p[0]) * g)), x0=[-2.0],
+                            bounds=([-30.0], [30.0]), xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        assert b == pytest.approx(ref.x[0], abs=1e-6)
+        assert c == pytest.approx(ref.cost, rel=1e-12)

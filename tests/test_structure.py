@@ -115,6 +115,22 @@ def test_structure_factor_bad_input(kwargs, name):
 
 
 # ---------------------------------------------------------------- cells and clusters
+@pytest.mark.parametrize("mean_count", [0.7, 6.25, 40.0, 400.0])
+def test_poisson_fraction_moments_match_the_pmf_by_recursion(mean_count):
+    # an independent pmf: p_0 = e^-μ, p_k = p_(k-1) μ/k, summed over every k (the tail beyond
+    # t + 20√μ + 50 is below 1e-30 of the sum); the closed form agrees to round-off (1e-10 relative)
+    threshold = int(math.floor(mean_count + 3 * math.sqrt(mean_count))) + 1
+    n_cells, N = 64, 64 * mean_count
+    p, first, second = math.exp(-mean_count), 0.0, 0.0
+    for k in range(1, int(mean_count + 40 * math.sqrt(mean_count) + 100)):
+        p *= mean_count / k
+        if k >= threshold:
+            first, second = first + k * p, second + k * k * p
+    mean, sd = structure._poisson_fraction_moments(mean_count, threshold, n_cells, N)
+    assert mean == pytest.approx(n_cells * first / N, rel=1e-10)
+    assert sd == pytest.approx(math.sqrt(n_cells * (second - first ** 2)) / N, rel=1e-10)
+
+
 def test_ideal_gas_cluster_fraction_is_its_poisson_expectation():
     # 40 gases of N = 1296: the mean cluster fraction matches the Poisson-cell expectation
     # within 3 standard errors (cells are not quite independent: N is fixed, a 1% effect)

@@ -177,10 +177,10 @@ def coarsening_length(sk: StructureFactor, k_cut=COARSENING_K_CUT) -> float:
 
 def _poisson_fraction_moments(mean_count, threshold, n_cells, N):
     """Mean and sd of Σ_c N_c 1[N_c ≥ t]/N for n_cells independent Poisson(mean_count) cells."""
-    from scipy.stats import poisson
-
+    # the pmf in closed form: scipy.stats' import alone costs an analysis process 0.5-1 s
     m = np.arange(threshold, int(threshold + 20 * math.sqrt(mean_count) + 50))
-    p = poisson.pmf(m, mean_count)
+    log_factorial = np.array([math.lgamma(k + 1.0) for k in m])
+    p = np.exp(m * math.log(mean_count) - mean_count - log_factorial)
     first, second = float(np.sum(m * p)), float(np.sum(m ** 2 * p))
     return n_cells * first / N, math.sqrt(max(n_cells * (second - first ** 2), 0.0)) / N
 
