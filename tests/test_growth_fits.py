@@ -93,3 +93,14 @@ def test_profiled_log_beta_matches_a_least_squares_per_grid_point():
                             bounds=([-30.0], [30.0]), xtol=1e-15, ftol=1e-15, gtol=1e-15)
         assert b == pytest.approx(ref.x[0], abs=1e-6)
         assert c == pytest.approx(ref.cost, rel=1e-12)
+
+
+def test_a_grid_point_whose_growth_overflows_is_not_the_start():
+    # over τ up to 2000 the grid's z = ±1 gives e^{4000}: inf and NaN costs there are skipped,
+    # and the fit still finds the planted slow growth (within 3 s.e.)
+    rng = np.random.default_rng(3)
+    tau = np.linspace(0.0, 2000.0, 30)
+    power = (1.0 + 0.1 * growth_fits.growth_from_noise(tau, 0.001)) \
+        * np.exp(rng.normal(scale=0.05, size=tau.size))
+    (z, _), cov = growth_fits._log_power_fit(tau, power, 0.05 * power, z_bound=1.0)
+    assert abs(z - 0.001) < 3 * np.sqrt(cov[0, 0])

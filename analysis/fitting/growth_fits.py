@@ -100,8 +100,9 @@ def _log_power_fit(tau, power, power_sem, z_fixed=None, z_bound=1.0):
     else:
         # the problem is not convex in z: the global minimum on a grid, then refined
         grid = np.linspace(-z_bound, z_bound, 201)
-        log_beta, cost = _profile_log_beta(t, y, w, grid)
-        i = int(np.argmin(cost))
+        with np.errstate(over="ignore", invalid="ignore"):   # a z whose g overflows: cost inf
+            log_beta, cost = _profile_log_beta(t, y, w, grid)
+        i = int(np.argmin(np.where(np.isfinite(cost), cost, np.inf)))
         start = [grid[i], log_beta[i]]
         lower, upper = [-z_bound, -LOG_BETA_BOUND], [z_bound, LOG_BETA_BOUND]
     best = least_squares(residual, x0=start, bounds=(lower, upper), xtol=1e-14, ftol=1e-14,
