@@ -89,8 +89,10 @@ def test_profiled_log_beta_matches_a_least_squares_per_grid_point():
     log_beta, cost = growth_fits._profile_log_beta(tau, y, w, grid)
     for z, b, c in zip(grid, log_beta, cost):
         g = growth_fits.growth_from_noise(tau, z)
-        ref = least_squares(lambda p: w * (y - np.log1p(np.exp(p[0]) * g)), x0=[-2.0],
-                            bounds=([-30.0], [30.0]), xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        bound = growth_fits.LOG_BETA_BOUND
+        ref = least_squares(lambda p: w * (y - np.log1p(np.exp(p[0]) * g)),
+                            x0=[growth_fits.LOG_BETA_START], bounds=([-bound], [bound]),
+                            xtol=1e-15, ftol=1e-15, gtol=1e-15)
         assert b == pytest.approx(ref.x[0], abs=1e-6)
         assert c == pytest.approx(ref.cost, rel=1e-12)
 

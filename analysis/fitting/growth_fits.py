@@ -43,26 +43,28 @@ def growth_from_noise(tau, z):
 
 
 LOG_BETA_BOUND = 30.0      # |ln β| searched: β from 1e-13 to 1e13 of the floor
+LOG_BETA_START = -2.0      # every ln β search starts here (β ≈ 0.14 of the floor)
 
 
+@np.errstate(over="ignore", invalid="ignore")    # a z whose g overflows: cost inf (below)
 def _profile_log_beta(t, y, w, grid, iterations=200):
     """ln β minimising ½ Σ w²(y − ln(1 + β g(t; z)))² at each z of grid, and that cost, all z at
-    once: damped Gauss–Newton in ln β from −2 within ±LOG_BETA_BOUND (one parameter, a model
-    monotone in it), stopped when no step exceeds 1e-12. One 1D least squares per grid point
-    (scipy's, 201 per fit) cost the sweep seconds for what is a coarse search."""
+    once: damped Gauss–Newton in ln β from LOG_BETA_START within ±LOG_BETA_BOUND (one
+    parameter, a model monotone in it), stopped when no step exceeds 1e-12. One 1D least
+    squares per grid point (scipy's, 201 per fit) cost the sweep seconds for what is a coarse
+    search. A z whose g overflows (e^{2zτ} over a long window) has cost inf, never the least."""
     g = np.array([growth_from_noise(t, z) for z in grid])           # (Z, n)
 
     def cost_of(b):
         r = w * (y - np.log1p(np.exp(b)[:, None] * g))
         return 0.5 * np.sum(r * r, axis=1), r
 
-    b = np.full(len(grid), -2.0)
+    b = np.full(len(grid), LOG_BETA_START)
     cost, r = cost_of(b)
     for _ in range(iterations):
         e = np.exp(b)[:, None] * g
         jac = -w * e / (1.0 + e)                                    # d r / d ln β
         step = -np.sum(jac * r, axis=1) / np.maximum(np.sum(jac * jac, axis=1), 1e-300)
-        trial = b
         for _ in range(30):                   # halve the step until the cost does not rise
             trial = np.clip(b + step, -LOG_BETA_BOUND, LOG_BETA_BOUND)
             new_cost, new_r = cost_of(trial)
@@ -74,7 +76,7 @@ def _profile_log_beta(t, y, w, grid, iterations=200):
         b, cost, r = trial, new_cost, new_r
         if moved.max() <= 1e-12:
             break
-    return b, cost
+    return b, np.where(np.isfinite(cost), cost, np.inf)
 
 
 def _log_power_fit(tau, power, power_sem, z_fixed=None, z_bound=1.0):
@@ -96,13 +98,12 @@ def _log_power_fit(tau, power, power_sem, z_fixed=None, z_bound=1.0):
         return w * (y - np.log1p(math.exp(p[-1]) * growth_from_noise(t, z)))
 
     if z_fixed is not None:
-        start, lower, upper = [-2.0], [-LOG_BETA_BOUND], [LOG_BETA_BOUND]
+        start, lower, upper = [LOG_BETA_START], [-LOG_BETA_BOUND], [LOG_BETA_BOUND]
     else:
         # the problem is not convex in z: the global minimum on a grid, then refined
         grid = np.linspace(-z_bound, z_bound, 201)
-        with np.errstate(over="ignore", invalid="ignore"):   # a z whose g overflows: cost inf
-            log_beta, cost = _profile_log_beta(t, y, w, grid)
-        i = int(np.argmin(np.where(np.isfinite(cost), cost, np.inf)))
+        log_beta, cost = _profile_log_beta(t, y, w, grid)
+        i = int(np.argmin(cost))
         start = [grid[i], log_beta[i]]
         lower, upper = [-z_bound, -LOG_BETA_BOUND], [z_bound, LOG_BETA_BOUND]
     best = least_squares(residual, x0=start, bounds=(lower, upper), xtol=1e-14, ftol=1e-14,
